@@ -1,0 +1,92 @@
+// The immutable description of a simulation: materials and their pair table, walls,
+// gravity, time step and contact options. Built once by a compile step (io/scenario or a
+// test), then read by every stage of step(). Nothing here changes while the run goes on.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "math/vec3.hpp"
+
+namespace wheatdem {
+
+struct Material {
+  std::string name;
+  double density = 0.0;         // kg/m^3
+  double youngs_modulus = 0.0;  // Pa
+  double poisson_ratio = 0.0;   // -
+};
+
+// What a material pair is given (EDEM's "interaction" table; the paper's Table 6 is per pair).
+struct PairProperties {
+  double friction = 0.5;          // sliding friction mu, -
+  double rolling_friction = 0.0;  // mu_r, -
+  double restitution = 0.5;       // e, in (0, 1]
+};
+
+// What the contact law needs for a material pair, precomputed at compile time so that the
+// pair loop does no divisions or logarithms of material data.
+struct PairCoefficients {
+  double e_star = 0.0;            // effective Young's modulus E*, Pa
+  double g_star = 0.0;            // effective shear modulus G*, Pa
+  double beta = 0.0;              // ln e / sqrt(ln^2 e + pi^2), <= 0
+  double friction = 0.0;          // mu
+  double rolling_friction = 0.0;  // mu_r
+};
+
+enum class RollingModel : std::uint8_t {
+  kNone,            // no rolling resistance
+  kConstantTorque,  // EDEM "constant directional torque" (default)
+  kEpsd2,           // LIGGGHTS epsd2: elastic rolling spring, capped (no damping)
+};
+
+struct ContactOptions {
+  RollingModel rolling = RollingModel::kConstantTorque;
+  // Clamp the normal force at zero. Off by default: the small attractive tail at the end of
+  // a damped Hertz contact is what makes the realised restitution equal the input e.
+  bool clamp_normal_force = false;
+};
+
+// An infinite one-sided wall: spheres on the side the normal points to are pushed back.
+struct Plane {
+  std::string name;
+  Vec3 point;       // a point on the plane, m
+  Vec3 normal;      // unit normal pointing into the domain
+  int material = 0;
+};
+
+// A static two-sided triangle surface. Triangles need not share vertices: the contact stage
+// removes double pushes on shared edges and vertices geometrically (see walls.cpp).
+struct TriangleMesh {
+  std::string name;
+  std::vector<Vec3> vertices;                      // m
+  std::vector<std::array<std::int32_t, 3>> triangles;  // vertex indices
+  int material = 0;
+};
+
+struct Model {
+  std::vector<Material> materials;
+  std::vector<PairCoefficients> pairs;  // (nmat x nmat), row-major, symmetric
+  std::vector<Plane> planes;
+  std::vector<TriangleMesh> meshes;
+  Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
+  double dt = 1e-6;               // s
+  double skin = 0.0;              // Verlet skin, m; 0 = choose from the largest radius at init
+  ContactOptions contact;
+
+  int material_count() const { return static_cast<int>(materials.size()); }
+  const PairCoefficients& pair(int a, int b) const {
+    return pairs[static_cast<std::size_t>(a) * materials.size() + static_cast<std::size_t>(b)];
+  }
+};
+
+// E*, G*, beta of a material pair (SPEC 1.2).
+PairCoefficients make_pair_coefficients(const Material& a, const Material& b, const PairProperties& p);
+
+// Fills model.pairs from a full (nmat x nmat) table of pair properties; entry (a, b) and
+// (b, a) must be equal.
+void set_pair_table(Model& model, const std::vector<PairProperties>& table);
+
+}  // namespace wheatdem

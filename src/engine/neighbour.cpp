@@ -1,0 +1,356 @@
+#include "engine/neighbour.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/geometry.hpp"
+#include "engine/parallel.hpp"
+
+namespace wheatdem {
+namespace {
+
+struct CellGrid {
+  Vec3 lo;
+  double h = 1.0;  // cell edge, m
+  int nx = 1, ny = 1, nz = 1;
+
+  std::int64_t count() const { return std::int64_t{nx} * ny * nz; }
+  int clamp_index(double v, double lo_v, int n) const {
+    const double f = (v - lo_v) / h;
+    if (!(f >= 0.0)) return 0;  // also catches NaN
+    const int k = static_cast<int>(f);
+    return k < n ? k : n - 1;
+  }
+  void coords(const Vec3& p, int& ix, int& iy, int& iz) const {
+    ix = clamp_index(p.x, lo.x, nx);
+    iy = clamp_index(p.y, lo.y, ny);
+    iz = clamp_index(p.z, lo.z, nz);
+  }
+  std::int64_t index(int ix, int iy, int iz) const { return (std::int64_t{iz} * ny + iy) * nx + ix; }
+};
+
+// Grid over the box [lo, hi] with cells no smaller than h_min, and no more than max_cells of
+// them (a few spheres flying far away must not make the grid huge: the cells then grow).
+CellGrid make_grid(Vec3 lo, Vec3 hi, double h_min, std::int64_t max_cells) {
+  CellGrid g;
+  g.lo = lo;
+  g.h = h_min;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    g.nx = std::max(1, static_cast<int>(std::min(1e9, std::floor((hi.x - lo.x) / g.h))) + 1);
+    g.ny = std::max(1, static_cast<int>(std::min(1e9, std::floor((hi.y - lo.y) / g.h))) + 1);
+    g.nz = std::max(1, static_cast<int>(std::min(1e9, std::floor((hi.z - lo.z) / g.h))) + 1);
+    if (g.count() <= max_cells) break;
+    g.h *= 1.26;  // about 2x fewer cells per attempt
+  }
+  return g;
+}
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::int32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[static_cast<std::size_t>(order[k])];
+  v.swap(scratch);
+}
+
+template <class T>
+void permute_all(std::vector<T>& v, const std::vector<std::int32_t>& order) {
+  std::vector<T> scratch;
+  permute(v, order, scratch);
+}
+
+void build_triangle_grids(const Model& model, State& state, double cell) {
+  state.mesh_grids.assign(model.meshes.size(), TriangleGrid{});
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    const TriangleMesh& mesh = model.meshes[m];
+    TriangleGrid& tg = state.mesh_grids[m];
+    Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+            std::numeric_limits<double>::max()};
+    Vec3 hi = -lo;
+    for (const Vec3& v : mesh.vertices) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    }
+    if (mesh.vertices.empty()) lo = hi = Vec3{};
+    const std::int64_t max_cells = std::max<std::int64_t>(1 << 16, 8 * std::int64_t(mesh.triangles.size()));
+    CellGrid g = make_grid(lo, hi, cell, max_cells);
+    tg.origin = g.lo;
+    tg.cell = g.h;
+    tg.nx = g.nx;
+    tg.ny = g.ny;
+    tg.nz = g.nz;
+    std::vector<std::int32_t> count(static_cast<std::size_t>(g.count()) + 1, 0);
+    auto for_cells = [&](const std::array<std::int32_t, 3>& t, auto&& fn) {
+      const Vec3& a = mesh.vertices[t[0]];
+      const Vec3& b = mesh.vertices[t[1]];
+      const Vec3& c = mesh.vertices[t[2]];
+      int x0, y0, z0, x1, y1, z1;
+      g.coords({std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})}, x0, y0, z0);
+      g.coords({std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}, x1, y1, z1);
+      for (int iz = z0; iz <= z1; ++iz)
+        for (int iy = y0; iy <= y1; ++iy)
+          for (int ix = x0; ix <= x1; ++ix) fn(g.index(ix, iy, iz));
+    };
+    for (const auto& t : mesh.triangles) for_cells(t, [&](std::int64_t c) { ++count[static_cast<std::size_t>(c) + 1]; });
+    for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+    tg.cell_start = count;
+    tg.triangles.assign(static_cast<std::size_t>(count.back()), 0);
+    std::vector<std::int32_t> fill(count.begin(), count.end() - 1);
+    for (std::int32_t t = 0; t < static_cast<std::int32_t>(mesh.triangles.size()); ++t)
+      for_cells(mesh.triangles[t], [&](std::int64_t c) { tg.triangles[static_cast<std::size_t>(fill[c]++)] = t; });
+  }
+}
+
+// Calls fn(mesh, triangle) for every triangle of every mesh within `reach` of point p, each once.
+template <class Fn>
+void for_candidate_triangles(const Model& model, const State& state, const Vec3& p, double reach,
+                             std::vector<std::int32_t>& seen, Fn&& fn) {
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    const TriangleMesh& mesh = model.meshes[m];
+    const TriangleGrid& tg = state.mesh_grids[m];
+    CellGrid g;
+    g.lo = tg.origin;
+    g.h = tg.cell;
+    g.nx = tg.nx;
+    g.ny = tg.ny;
+    g.nz = tg.nz;
+    // Skip meshes whose grid box the reach sphere misses entirely.
+    const Vec3 hi = g.lo + Vec3{g.nx * g.h, g.ny * g.h, g.nz * g.h};
+    if (p.x + reach < g.lo.x || p.y + reach < g.lo.y || p.z + reach < g.lo.z || p.x - reach > hi.x ||
+        p.y - reach > hi.y || p.z - reach > hi.z)
+      continue;
+    int x0, y0, z0, x1, y1, z1;
+    g.coords(p - Vec3{reach, reach, reach}, x0, y0, z0);
+    g.coords(p + Vec3{reach, reach, reach}, x1, y1, z1);
+    seen.clear();
+    for (int iz = z0; iz <= z1; ++iz)
+      for (int iy = y0; iy <= y1; ++iy)
+        for (int ix = x0; ix <= x1; ++ix) {
+          const std::int64_t c = g.index(ix, iy, iz);
+          for (std::int32_t q = tg.cell_start[c]; q < tg.cell_start[c + 1]; ++q) {
+            const std::int32_t t = tg.triangles[q];
+            if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
+            seen.push_back(t);
+            const auto& tri = mesh.triangles[t];
+            const ClosestPoint cp =
+                closest_point_on_triangle(p, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
+            if (norm2(p - cp.point) < reach * reach) fn(static_cast<std::int32_t>(m), t);
+          }
+        }
+  }
+}
+
+}  // namespace
+
+double default_skin(const State& state) {
+  double rmax = 0.0;
+  for (double r : state.radius) rmax = std::max(rmax, r);
+  return 0.2 * rmax;  // 10 % of the diameter
+}
+
+bool neighbour_list_stale(const State& state) {
+  const NeighbourList& nl = state.neighbours;
+  const std::size_t n = state.sphere_count();
+  if (nl.row_start.size() != n + 1 || nl.build_position.size() != n) return true;
+  const double limit2 = 0.25 * nl.skin * nl.skin;
+  const Vec3* x = state.position.data();
+  const Vec3* x0 = nl.build_position.data();
+  int stale = 0;
+  const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel for reduction(| : stale) schedule(static) if (count > kParallelMinSpheres)
+  for (std::int64_t i = 0; i < count; ++i) {
+    // A NaN displacement compares false: such a sphere is reported by the integrator instead.
+    if (norm2(x[i] - x0[i]) > limit2) stale = 1;
+  }
+  return stale != 0;
+}
+
+void build_neighbours(const Model& model, State& state) {
+  NeighbourList& nl = state.neighbours;
+  const std::size_t n = state.sphere_count();
+  if (nl.skin <= 0.0) nl.skin = model.skin > 0.0 ? model.skin : default_skin(state);
+  double rmax = 0.0;
+  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+  Vec3 hi = -lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    rmax = std::max(rmax, state.radius[i]);
+    const Vec3& p = state.position[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  if (!(lo.x <= hi.x)) lo = hi = Vec3{};
+  const double reach = 2.0 * rmax + nl.skin;
+  const CellGrid grid = make_grid(lo, hi, std::max(reach, 1e-12), std::max<std::int64_t>(64, 2 * std::int64_t(n)));
+
+  // 1. Spatial sort: new slot k holds old slot order[k], by cell (counting sort, stable).
+  std::vector<std::int64_t> cell_of(n);
+  std::vector<std::int32_t> cell_start(static_cast<std::size_t>(grid.count()) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    int ix, iy, iz;
+    grid.coords(state.position[i], ix, iy, iz);
+    cell_of[i] = grid.index(ix, iy, iz);
+    ++cell_start[static_cast<std::size_t>(cell_of[i]) + 1];
+  }
+  for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+  std::vector<std::int32_t> order(n);
+  {
+    std::vector<std::int32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[static_cast<std::size_t>(fill[cell_of[i]]++)] = static_cast<std::int32_t>(i);
+  }
+  bool identity = true;
+  for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == static_cast<std::int32_t>(k);
+  if (!identity) {
+    std::vector<Vec3> sv;
+    permute(state.position, order, sv);
+    permute(state.velocity, order, sv);
+    permute(state.omega, order, sv);
+    permute(state.force, order, sv);
+    permute(state.torque, order, sv);
+    std::vector<double> sd;
+    permute(state.radius, order, sd);
+    permute(state.mass, order, sd);
+    permute(state.inv_mass, order, sd);
+    permute(state.inv_inertia, order, sd);
+    permute_all(state.material, order);
+    permute_all(state.sphere_id, order);
+    permute_all(state.wall_count, order);
+    std::vector<WallContact> wc(state.wall_contacts.size());
+    for (std::size_t k = 0; k < n; ++k)
+      for (int s = 0; s < kMaxWallContacts; ++s)
+        wc[k * kMaxWallContacts + s] = state.wall_contacts[static_cast<std::size_t>(order[k]) * kMaxWallContacts + s];
+    state.wall_contacts.swap(wc);
+  }
+
+  // 2. The pair list in the new slots, two passes (count, fill) so that rows come out in a
+  //    fixed order whatever the number of threads.
+  std::vector<std::int32_t> old_row_start, old_partner;
+  std::vector<ContactHistory> old_history;
+  std::vector<std::uint8_t> old_touching;
+  old_row_start.swap(nl.row_start);
+  old_partner.swap(nl.partner);
+  old_history.swap(nl.history);
+  old_touching.swap(nl.touching);
+  const std::size_t old_n = old_row_start.empty() ? 0 : old_row_start.size() - 1;
+
+  const Vec3* x = state.position.data();
+  const double* r = state.radius.data();
+  const double skin = nl.skin;
+  const std::int64_t count = static_cast<std::int64_t>(n);
+  auto visit_row = [&](std::int64_t i, auto&& emit) {
+    int ix, iy, iz;
+    grid.coords(x[i], ix, iy, iz);
+    const Vec3 xi = x[i];
+    const double ri = r[i] + skin;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int cz = iz + dz;
+      if (cz < 0 || cz >= grid.nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int cy = iy + dy;
+        if (cy < 0 || cy >= grid.ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int cx = ix + dx;
+          if (cx < 0 || cx >= grid.nx) continue;
+          const std::int64_t c = grid.index(cx, cy, cz);
+          const std::int32_t end = cell_start[static_cast<std::size_t>(c) + 1];
+          for (std::int32_t j = std::max<std::int32_t>(cell_start[static_cast<std::size_t>(c)], static_cast<std::int32_t>(i) + 1);
+               j < end; ++j) {
+            const double cut = ri + r[j];
+            if (norm2(xi - x[j]) < cut * cut) emit(j);
+          }
+        }
+      }
+    }
+  };
+  nl.row_start.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
+  for (std::int64_t i = 0; i < count; ++i) {
+    std::int32_t c = 0;
+    visit_row(i, [&](std::int32_t) { ++c; });
+    nl.row_start[static_cast<std::size_t>(i) + 1] = c;
+  }
+  for (std::size_t i = 1; i <= n; ++i) nl.row_start[i] += nl.row_start[i - 1];
+  const std::size_t npair = static_cast<std::size_t>(nl.row_start[n]);
+  nl.partner.resize(npair);
+  nl.history.assign(npair, ContactHistory{});
+  nl.touching.assign(npair, 0);
+  nl.output.resize(npair);
+#pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
+  for (std::int64_t i = 0; i < count; ++i) {
+    std::int32_t k = nl.row_start[static_cast<std::size_t>(i)];
+    visit_row(i, [&](std::int32_t j) { nl.partner[static_cast<std::size_t>(k++)] = j; });
+  }
+
+  // 3. Carry contact history over from the old list (old slots are order[new slot]).
+  if (old_n > 0) {
+#pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
+    for (std::int64_t i = 0; i < count; ++i) {
+      const std::int32_t a = order[static_cast<std::size_t>(i)];
+      for (std::int32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+        const std::int32_t b = order[static_cast<std::size_t>(nl.partner[k])];
+        const std::int32_t lo_s = std::min(a, b), hi_s = std::max(a, b);
+        if (static_cast<std::size_t>(lo_s) >= old_n) continue;
+        for (std::int32_t q = old_row_start[lo_s]; q < old_row_start[lo_s + 1]; ++q) {
+          if (old_partner[q] != hi_s) continue;
+          if (old_touching[q]) {
+            nl.history[k] = old_history[q];
+            nl.touching[k] = 1;
+          }
+          break;
+        }
+      }
+    }
+  }
+
+  // 4. Transposed rows for the gather.
+  nl.col_start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < npair; ++k) ++nl.col_start[static_cast<std::size_t>(nl.partner[k]) + 1];
+  for (std::size_t i = 1; i <= n; ++i) nl.col_start[i] += nl.col_start[i - 1];
+  nl.col_pair.resize(npair);
+  {
+    std::vector<std::int32_t> fill(nl.col_start.begin(), nl.col_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::int32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
+        nl.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(nl.partner[k])]++)] = k;
+  }
+
+  // 5. Triangle candidates within radius + skin.
+  TriangleCandidates& tc = state.triangle_candidates;
+  tc.row_start.assign(n + 1, 0);
+  tc.mesh.clear();
+  tc.triangle.clear();
+  if (!model.meshes.empty()) {
+    if (state.mesh_grids.size() != model.meshes.size()) build_triangle_grids(model, state, std::max(reach, 1e-12));
+#pragma omp parallel if (count > kParallelMinSpheres)
+    {
+      std::vector<std::int32_t> seen;
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < count; ++i) {
+        std::int32_t c = 0;
+        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t, std::int32_t) { ++c; });
+        tc.row_start[static_cast<std::size_t>(i) + 1] = c;
+      }
+    }
+    for (std::size_t i = 1; i <= n; ++i) tc.row_start[i] += tc.row_start[i - 1];
+    tc.mesh.resize(static_cast<std::size_t>(tc.row_start[n]));
+    tc.triangle.resize(tc.mesh.size());
+#pragma omp parallel if (count > kParallelMinSpheres)
+    {
+      std::vector<std::int32_t> seen;
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < count; ++i) {
+        std::int32_t k = tc.row_start[static_cast<std::size_t>(i)];
+        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t m, std::int32_t t) {
+          tc.mesh[static_cast<std::size_t>(k)] = m;
+          tc.triangle[static_cast<std::size_t>(k)] = t;
+          ++k;
+        });
+      }
+    }
+  }
+
+  nl.build_position = state.position;
+  ++nl.builds;
+}
+
+}  // namespace wheatdem

@@ -1,0 +1,22 @@
+// Neighbour search: linked cells with a Verlet skin (SPEC 1.6). The list is rebuilt when any
+// sphere has moved more than half the skin since the last build, so between builds no contact
+// can be missed. At every build the sphere storage is re-ordered by cell (spatial sort), which
+// keeps neighbours close in memory; contact history is carried over through the permutation.
+#pragma once
+
+#include "engine/model.hpp"
+#include "engine/state.hpp"
+
+namespace wheatdem {
+
+// True when some sphere has moved more than skin/2 since the last build (or none was built).
+bool neighbour_list_stale(const State& state);
+
+// Rebuilds the sphere-pair list and the triangle candidates, re-ordering sphere storage.
+void build_neighbours(const Model& model, State& state);
+
+// The skin used when Model::skin is 0: 10 % of the largest sphere diameter (0.3 mm for the
+// 1.5 mm spheres of the settle benchmark, the value LIGGGHTS and LAMMPS were timed with).
+double default_skin(const State& state);
+
+}  // namespace wheatdem

@@ -1,0 +1,116 @@
+// Everything that changes during a run, as plain arrays per field (structure of arrays).
+// Sphere arrays are indexed by a storage slot that the neighbour search may permute (spatial
+// sort for cache locality); `sphere_id` is the stable name of a sphere across permutations.
+// A checkpoint is this struct written out.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "math/vec3.hpp"
+
+namespace wheatdem {
+
+// History a sphere-sphere or sphere-wall contact keeps from step to step.
+struct ContactHistory {
+  Vec3 shear;         // tangential spring displacement s, m (kept in the tangent plane)
+  Vec3 roll_torque;   // epsd2 rolling spring torque, N m (unused by the constant-torque model)
+};
+
+// Force and torques that one sphere-sphere pair produces in a step. The pair loop writes
+// these; a per-sphere gather then sums them in a fixed order, so results do not depend on the
+// number of threads and no atomics are needed.
+struct PairOutput {
+  Vec3 force_on_i;  // N (j receives the opposite)
+  Vec3 torque_i;    // N m, about i's centre
+  Vec3 torque_j;    // N m, about j's centre
+};
+
+// Verlet list of sphere pairs (i < j by slot), in compressed rows, with its history slots.
+struct NeighbourList {
+  std::vector<std::int32_t> row_start;  // (nsphere + 1): pairs of i are [row_start[i], row_start[i+1])
+  std::vector<std::int32_t> partner;    // (npair): j of each pair
+  std::vector<ContactHistory> history;  // (npair)
+  std::vector<std::uint8_t> touching;   // (npair): 1 while the pair overlaps
+  std::vector<PairOutput> output;       // (npair): this step's pair forces
+  // Transposed rows: the pairs in which sphere j is the partner, for the gather.
+  std::vector<std::int32_t> col_start;  // (nsphere + 1)
+  std::vector<std::int32_t> col_pair;   // (npair)
+  std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
+  double skin = 0.0;                    // m
+  std::int64_t builds = 0;              // how many times the list was rebuilt
+};
+
+// Up to kMaxWallContacts contacts a sphere can hold with planes and mesh triangles at once.
+inline constexpr int kMaxWallContacts = 6;
+
+struct WallContact {
+  std::int32_t wall = -1;      // plane index, or planes.size() + mesh index
+  std::int32_t triangle = -1;  // triangle index within the mesh, -1 for a plane
+  Vec3 normal;                 // unit normal from the wall to the sphere at the last step
+  ContactHistory history;
+};
+
+// Candidate triangles of each sphere, found at neighbour-list builds (compressed rows).
+struct TriangleCandidates {
+  std::vector<std::int32_t> row_start;  // (nsphere + 1)
+  std::vector<std::int32_t> mesh;       // (ncandidate)
+  std::vector<std::int32_t> triangle;   // (ncandidate)
+};
+
+// Uniform grid of one static mesh's triangles, for candidate queries. Derived from the Model
+// on first use; not part of a checkpoint.
+struct TriangleGrid {
+  Vec3 origin;                          // m
+  double cell = 0.0;                    // cell edge, m
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<std::int32_t> cell_start; // (ncell + 1)
+  std::vector<std::int32_t> triangles;  // triangle ids, by cell
+};
+
+// What step() found wrong; the driver reports these and decides what to do (step() itself
+// never throws or exits).
+struct StepStatus {
+  std::int64_t nan_spheres = 0;          // spheres whose position became NaN or infinite
+  std::int64_t wall_slots_overflow = 0;  // wall contacts dropped for lack of slots
+  double max_overlap_ratio = 0.0;        // largest overlap / smaller radius seen since reset
+  bool ok() const { return nan_spheres == 0; }
+};
+
+struct State {
+  // --- spheres (per slot) ---
+  std::vector<Vec3> position;          // (n) m
+  std::vector<Vec3> velocity;          // (n) m/s
+  std::vector<Vec3> omega;             // (n) angular velocity, rad/s
+  std::vector<Vec3> force;             // (n) N, summed this step
+  std::vector<Vec3> torque;            // (n) N m, summed this step
+  std::vector<double> radius;          // (n) m
+  std::vector<double> mass;            // (n) kg
+  std::vector<double> inv_mass;        // (n) 1/kg
+  std::vector<double> inv_inertia;     // (n) 1/(kg m^2), solid sphere 2/5 m r^2
+  std::vector<std::int32_t> material;  // (n) index into Model::materials
+  std::vector<std::int64_t> sphere_id; // (n) stable id
+
+  // --- walls (per slot, kMaxWallContacts each) ---
+  std::vector<WallContact> wall_contacts;    // (n x kMaxWallContacts)
+  std::vector<std::uint8_t> wall_count;      // (n)
+  TriangleCandidates triangle_candidates;
+  std::vector<TriangleGrid> mesh_grids;      // one per Model::meshes entry
+
+  NeighbourList neighbours;
+
+  std::int64_t next_sphere_id = 0;  // id the next added sphere gets
+  double time = 0.0;       // s
+  std::int64_t step = 0;   // steps taken
+  bool forces_ready = false;  // force/torque hold the forces of the current configuration
+  StepStatus status;
+
+  std::size_t sphere_count() const { return position.size(); }
+};
+
+// Appends one sphere at rest-free state; mass and inertia from the material density.
+// Returns its slot. Only for set-up (allocates).
+std::size_t add_sphere(State& state, double density, int material, double radius, const Vec3& position,
+                       const Vec3& velocity = {}, const Vec3& omega = {});
+
+}  // namespace wheatdem

@@ -1,0 +1,37 @@
+// The step pipeline (STYLE: a named stage list). One call of step() advances the State by
+// Model::dt with velocity Verlet:
+//   kick_drift        v += dt/2 F/m, omega += dt/2 T/I, x += dt v
+//   build_neighbours  only when a sphere has moved more than skin/2 (neighbour.hpp)
+//   pair_stage        sphere-sphere contact forces, one output slot per pair
+//   gather_stage      per sphere: gravity + pair outputs + plane and mesh contacts
+//   kick              v += dt/2 F/m, omega += dt/2 T/I
+// Damping uses the half-step velocity, as LAMMPS and LIGGGHTS do.
+#pragma once
+
+#include <cstdint>
+
+#include "engine/model.hpp"
+#include "engine/state.hpp"
+
+namespace wheatdem {
+
+// Computes forces and torques for the current configuration (builds the neighbour list
+// if needed). step() calls it on its first use.
+void compute_forces(const Model& model, State& state);
+
+void step(const Model& model, State& state);
+
+// Convenience: n steps.
+void run_steps(const Model& model, State& state, std::int64_t steps);
+
+// --- diagnostics -------------------------------------------------------------------------
+double translational_kinetic_energy(const State& state);  // J
+double rotational_kinetic_energy(const State& state);     // J
+double gravitational_potential_energy(const Model& model, const State& state);  // J, zero at origin
+std::int64_t sphere_contact_count(const State& state);    // touching sphere pairs
+std::int64_t wall_contact_count(const State& state);      // sphere-wall contacts
+// FNV-1a hash over the bits of every sphere's id, position, velocity and spin, in id order:
+// equal hashes mean bit-identical states whatever the storage order.
+std::uint64_t state_hash(const State& state);
+
+}  // namespace wheatdem
