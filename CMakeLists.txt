@@ -20,7 +20,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 
 set(WHEATDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)
-set(WHEATDEM_OPT $<$<CONFIG:Release>:-O3> $<$<CONFIG:RelWithDebInfo>:-O2>)
+set(WHEATDEM_OPT -fno-math-errno -fno-trapping-math $<$<CONFIG:Release>:-O3> $<$<CONFIG:RelWithDebInfo>:-O3 -g>)
 if(WHEATDEM_NATIVE)
   list(APPEND WHEATDEM_OPT -march=native)
 endif()

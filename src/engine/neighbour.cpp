@@ -274,7 +274,6 @@ void build_neighbours(const Model& model, State& state) {
   nl.partner.resize(npair);
   nl.history.assign(npair, ContactHistory{});
   nl.touching.assign(npair, 0);
-  nl.output.resize(npair);
 #pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
   for (std::int64_t i = 0; i < count; ++i) {
     std::int32_t k = nl.row_start[static_cast<std::size_t>(i)];
@@ -302,19 +301,7 @@ void build_neighbours(const Model& model, State& state) {
     }
   }
 
-  // 4. Transposed rows for the gather.
-  nl.col_start.assign(n + 1, 0);
-  for (std::size_t k = 0; k < npair; ++k) ++nl.col_start[static_cast<std::size_t>(nl.partner[k]) + 1];
-  for (std::size_t i = 1; i <= n; ++i) nl.col_start[i] += nl.col_start[i - 1];
-  nl.col_pair.resize(npair);
-  {
-    std::vector<std::int32_t> fill(nl.col_start.begin(), nl.col_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::int32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-        nl.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(nl.partner[k])]++)] = k;
-  }
-
-  // 5. Triangle candidates within radius + skin.
+  // 4. Triangle candidates within radius + skin.
   TriangleCandidates& tc = state.triangle_candidates;
   tc.row_start.assign(n + 1, 0);
   tc.mesh.clear();

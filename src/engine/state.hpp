@@ -17,12 +17,10 @@ struct ContactHistory {
   Vec3 roll_torque;   // epsd2 rolling spring torque, N m (unused by the constant-torque model)
 };
 
-// Force and torques that one sphere-sphere pair produces in a step. The pair loop writes
-// these; a per-sphere gather then sums them in a fixed order, so results do not depend on the
-// number of threads and no atomics are needed.
-struct PairOutput {
+// A pair force whose j lies in another thread's slots: applied after the parallel pair loop.
+struct DeferredPairForce {
+  std::int32_t j;
   Vec3 force_on_i;  // N (j receives the opposite)
-  Vec3 torque_i;    // N m, about i's centre
   Vec3 torque_j;    // N m, about j's centre
 };
 
@@ -32,10 +30,8 @@ struct NeighbourList {
   std::vector<std::int32_t> partner;    // (npair): j of each pair
   std::vector<ContactHistory> history;  // (npair)
   std::vector<std::uint8_t> touching;   // (npair): 1 while the pair overlaps
-  std::vector<PairOutput> output;       // (npair): this step's pair forces
-  // Transposed rows: the pairs in which sphere j is the partner, for the gather.
-  std::vector<std::int32_t> col_start;  // (nsphere + 1)
-  std::vector<std::int32_t> col_pair;   // (npair)
+  std::vector<std::vector<DeferredPairForce>> deferred;  // per thread, scratch of pair_stage
+  std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
   std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
   double skin = 0.0;                    // m
   std::int64_t builds = 0;              // how many times the list was rebuilt

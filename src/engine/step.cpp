@@ -5,6 +5,8 @@
 #include <cstring>
 #include <numeric>
 
+#include <omp.h>
+
 #include "engine/contact_law.hpp"
 #include "engine/geometry.hpp"
 #include "engine/neighbour.hpp"
@@ -13,63 +15,211 @@
 namespace wheatdem {
 namespace {
 
-void pair_stage(const Model& model, State& s) {
+// Sphere-sphere contacts go through the contact law in batches of touching pairs: a scalar
+// pass gathers each pair's inputs into lane arrays, one vectorised loop applies the law to the
+// whole batch, and a scalar pass scatters forces and history back. Gathering once and running
+// the law lane-parallel is what makes the pair stage several times cheaper than calling the
+// law pair by pair (docs/performance.md).
+constexpr int kBatch = 128;
+
+struct alignas(64) PairBatch {
+  std::int32_t pair[kBatch], i[kBatch], j[kBatch];
+  double dx[kBatch], dy[kBatch], dz[kBatch];   // x_i - x_j, m
+  double ri[kBatch], rj[kBatch];               // m
+  double vx[kBatch], vy[kBatch], vz[kBatch];   // v_i - v_j, m/s
+  double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];  // rad/s
+  double inv_mi[kBatch], inv_mj[kBatch];       // 1/kg
+  double e_star[kBatch], g_star[kBatch], beta[kBatch], mu[kBatch], mu_r[kBatch];
+  double sx[kBatch], sy[kBatch], sz[kBatch];   // shear spring in, then out, m
+  double mx[kBatch], my[kBatch], mz[kBatch];   // rolling torque in, then out, N m
+  double fx[kBatch], fy[kBatch], fz[kBatch];   // force on i, N
+  double tix[kBatch], tiy[kBatch], tiz[kBatch], tjx[kBatch], tjy[kBatch], tjz[kBatch];  // N m
+  double overlap_ratio[kBatch];
+};
+
+template <RollingModel kRolling>
+void contact_batch(PairBatch& b, int count, double fn_floor, double dt) {
+#pragma GCC ivdep
+  for (int l = 0; l < count; ++l) {
+    const Vec3 d{b.dx[l], b.dy[l], b.dz[l]};
+    const double rsum = b.ri[l] + b.rj[l];
+    const double dist = std::sqrt(norm2(d));
+    ContactKinematics kin;
+    kin.normal = d * (1.0 / dist);
+    kin.overlap = rsum - dist;
+    kin.arm_i = b.ri[l] - 0.5 * kin.overlap;
+    kin.arm_j = b.rj[l] - 0.5 * kin.overlap;
+    kin.omega_i = {b.wix[l], b.wiy[l], b.wiz[l]};
+    kin.omega_j = {b.wjx[l], b.wjy[l], b.wjz[l]};
+    kin.omega_rel = kin.omega_i - kin.omega_j;
+    // Contact points: c_i - arm_i n and c_j + arm_j n.
+    kin.v_rel = Vec3{b.vx[l], b.vy[l], b.vz[l]} - cross(kin.arm_i * kin.omega_i + kin.arm_j * kin.omega_j, kin.normal);
+    kin.r_eff = b.ri[l] * b.rj[l] / rsum;
+    kin.m_eff = 1.0 / (b.inv_mi[l] + b.inv_mj[l]);
+    PairCoefficients c;
+    c.e_star = b.e_star[l];
+    c.g_star = b.g_star[l];
+    c.beta = b.beta[l];
+    c.friction = b.mu[l];
+    c.rolling_friction = b.mu_r[l];
+    ContactHistory h0;
+    h0.shear = {b.sx[l], b.sy[l], b.sz[l]};
+    h0.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+    const ContactUpdate u = hertz_mindlin_t<kRolling>(kin, c, h0, dt, fn_floor);
+    const ContactForces& f = u.forces;
+    const ContactHistory& h = u.history;
+    b.sx[l] = h.shear.x;
+    b.sy[l] = h.shear.y;
+    b.sz[l] = h.shear.z;
+    b.mx[l] = h.roll_torque.x;
+    b.my[l] = h.roll_torque.y;
+    b.mz[l] = h.roll_torque.z;
+    b.fx[l] = f.force_on_i.x;
+    b.fy[l] = f.force_on_i.y;
+    b.fz[l] = f.force_on_i.z;
+    b.tix[l] = f.torque_i.x;
+    b.tiy[l] = f.torque_i.y;
+    b.tiz[l] = f.torque_i.z;
+    b.tjx[l] = f.torque_j.x;
+    b.tjy[l] = f.torque_j.y;
+    b.tjz[l] = f.torque_j.z;
+    b.overlap_ratio[l] = kin.overlap / (b.ri[l] < b.rj[l] ? b.ri[l] : b.rj[l]);
+  }
+}
+
+// Sphere-sphere contacts, Newton's third law applied at once. Thread t owns the sphere slots
+// [lo_t, hi_t) and is the only one to write their force and torque; since the list holds each
+// pair once with j > i, a pair whose j falls beyond hi_t is queued and applied after the
+// parallel loop, in thread order. The result is bit-identical run to run for a given thread
+// count (and with one thread nothing is queued). Gravity seeds the force.
+template <RollingModel kRolling>
+void pair_stage_t(const Model& model, State& s) {
   NeighbourList& nl = s.neighbours;
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const Vec3* x = s.position.data();
   const Vec3* v = s.velocity.data();
   const Vec3* w = s.omega.data();
   const double* r = s.radius.data();
+  const double* m = s.mass.data();
   const double* inv_m = s.inv_mass.data();
   const std::int32_t* mat = s.material.data();
   const std::int32_t* row = nl.row_start.data();
   const std::int32_t* partner = nl.partner.data();
   ContactHistory* hist = nl.history.data();
   std::uint8_t* touching = nl.touching.data();
-  PairOutput* out = nl.output.data();
+  Vec3* force = s.force.data();
+  Vec3* torque = s.torque.data();
+  const Vec3 g = model.gravity;
   const double dt = model.dt;
-  const ContactOptions options = model.contact;
+  const double fn_floor = normal_force_floor(model.contact);
   const int nmat = model.material_count();
   const PairCoefficients* pairs = model.pairs.data();
+  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  if (static_cast<int>(nl.deferred.size()) < team) nl.deferred.resize(static_cast<std::size_t>(team));
+  if (static_cast<int>(nl.batch_storage.size()) < team * static_cast<int>(sizeof(PairBatch) + 64))
+    nl.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(PairBatch) + 64));
   double max_ratio = 0.0;
 
-#pragma omp parallel for schedule(static) reduction(max : max_ratio) if (n > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const Vec3 xi = x[i], vi = v[i], wi = w[i];
-    const double ri = r[i], inv_mi = inv_m[i];
-    const PairCoefficients* pair_row = pairs + static_cast<std::ptrdiff_t>(mat[i]) * nmat;
-    for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
-      const std::int32_t j = partner[k];
-      const Vec3 d = xi - x[j];
-      const double rsum = ri + r[j];
-      const double dist2 = norm2(d);
-      if (dist2 >= rsum * rsum) {
-        if (touching[k]) {
-          touching[k] = 0;
-          hist[k] = ContactHistory{};
+#pragma omp parallel num_threads(team) reduction(max : max_ratio)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::int64_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    std::vector<DeferredPairForce>& deferred = nl.deferred[static_cast<std::size_t>(t)];
+    deferred.clear();
+    unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);
+    PairBatch& b = *reinterpret_cast<PairBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    int nb = 0;
+    auto flush = [&] {
+      contact_batch<kRolling>(b, nb, fn_floor, dt);
+      for (int l = 0; l < nb; ++l) {
+        const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
+        hist[k].shear = {b.sx[l], b.sy[l], b.sz[l]};
+        hist[k].roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+        const Vec3 f{b.fx[l], b.fy[l], b.fz[l]};
+        const Vec3 tj{b.tjx[l], b.tjy[l], b.tjz[l]};
+        force[i] += f;
+        torque[i] += Vec3{b.tix[l], b.tiy[l], b.tiz[l]};
+        if (j < hi) {
+          force[j] -= f;
+          torque[j] += tj;
+        } else {
+          deferred.push_back({j, f, tj});
         }
-        continue;
+        max_ratio = std::max(max_ratio, b.overlap_ratio[l]);
       }
-      const double dist = std::sqrt(dist2);
-      ContactKinematics kin;
-      kin.normal = d / dist;
-      kin.overlap = rsum - dist;
-      kin.arm_i = ri - 0.5 * kin.overlap;
-      kin.arm_j = r[j] - 0.5 * kin.overlap;
-      kin.omega_i = wi;
-      kin.omega_j = w[j];
-      kin.omega_rel = wi - w[j];
-      // Contact points: c_i - arm_i n and c_j + arm_j n.
-      kin.v_rel = vi - v[j] - cross(kin.arm_i * wi + kin.arm_j * w[j], kin.normal);
-      kin.r_eff = ri * r[j] / rsum;
-      kin.m_eff = 1.0 / (inv_mi + inv_m[j]);
-      const ContactForces f = hertz_mindlin(kin, pair_row[mat[j]], options, dt, hist[k]);
-      out[k] = PairOutput{f.force_on_i, f.torque_i, f.torque_j};
-      touching[k] = 1;
-      max_ratio = std::max(max_ratio, kin.overlap / std::min(ri, r[j]));
+      nb = 0;
+    };
+    for (std::int64_t i = lo; i < hi; ++i) {
+      force[i] = m[i] * g;
+      torque[i] = Vec3{};
     }
+    for (std::int64_t i = lo; i < hi; ++i) {
+      const Vec3 xi = x[i], vi = v[i], wi = w[i];
+      const double ri = r[i], inv_mi = inv_m[i];
+      const PairCoefficients* pair_row = pairs + static_cast<std::ptrdiff_t>(mat[i]) * nmat;
+      for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
+        const std::int32_t j = partner[k];
+        const Vec3 d = xi - x[j];
+        const double rsum = ri + r[j];
+        if (norm2(d) >= rsum * rsum) {
+          if (touching[k]) {
+            touching[k] = 0;
+            hist[k] = ContactHistory{};
+          }
+          continue;
+        }
+        touching[k] = 1;
+        b.pair[nb] = k;
+        b.i[nb] = static_cast<std::int32_t>(i);
+        b.j[nb] = j;
+        b.dx[nb] = d.x;
+        b.dy[nb] = d.y;
+        b.dz[nb] = d.z;
+        b.ri[nb] = ri;
+        b.rj[nb] = r[j];
+        const Vec3 dv = vi - v[j];
+        b.vx[nb] = dv.x;
+        b.vy[nb] = dv.y;
+        b.vz[nb] = dv.z;
+        b.wix[nb] = wi.x;
+        b.wiy[nb] = wi.y;
+        b.wiz[nb] = wi.z;
+        b.wjx[nb] = w[j].x;
+        b.wjy[nb] = w[j].y;
+        b.wjz[nb] = w[j].z;
+        b.inv_mi[nb] = inv_mi;
+        b.inv_mj[nb] = inv_m[j];
+        const PairCoefficients& c = pair_row[mat[j]];
+        b.e_star[nb] = c.e_star;
+        b.g_star[nb] = c.g_star;
+        b.beta[nb] = c.beta;
+        b.mu[nb] = c.friction;
+        b.mu_r[nb] = c.rolling_friction;
+        b.sx[nb] = hist[k].shear.x;
+        b.sy[nb] = hist[k].shear.y;
+        b.sz[nb] = hist[k].shear.z;
+        b.mx[nb] = hist[k].roll_torque.x;
+        b.my[nb] = hist[k].roll_torque.y;
+        b.mz[nb] = hist[k].roll_torque.z;
+        if (++nb == kBatch) flush();
+      }
+    }
+    if (nb > 0) flush();
   }
+  for (int t = 0; t < team; ++t)
+    for (const DeferredPairForce& d : nl.deferred[static_cast<std::size_t>(t)]) {
+      force[d.j] -= d.force_on_i;
+      torque[d.j] += d.torque_j;
+    }
   s.status.max_overlap_ratio = std::max(s.status.max_overlap_ratio, max_ratio);
+}
+
+void pair_stage(const Model& model, State& s) {
+  switch (model.contact.rolling) {
+    case RollingModel::kConstantTorque: return pair_stage_t<RollingModel::kConstantTorque>(model, s);
+    case RollingModel::kEpsd2: return pair_stage_t<RollingModel::kEpsd2>(model, s);
+    case RollingModel::kNone: return pair_stage_t<RollingModel::kNone>(model, s);
+  }
 }
 
 // One candidate wall contact of a sphere, before the double-push filter.
@@ -103,115 +253,144 @@ int filter_wall_candidates(WallCandidate* c, int count, double tolerance) {
   return kept;
 }
 
-void gather_stage(const Model& model, State& s) {
-  const NeighbourList& nl = s.neighbours;
+// The wall contacts of one sphere in one step: matches each new contact with last step's
+// history and applies the contact law. New contacts are collected apart from the old slots,
+// which are still read for history matching, and copied back at the end.
+struct WallSweep {
+  const Model& model;
+  const State& s;
+  std::size_t i;
+  const WallContact* old;
+  int old_count;
+  double dt;
+  ContactOptions options;
+  Vec3 xi;
+  double ri;
+  int nfresh = 0;
+  std::int64_t overflow = 0;
+  alignas(WallContact) unsigned char storage[sizeof(WallContact) * kMaxWallContacts];  // left uninitialised
+  WallContact* fresh = reinterpret_cast<WallContact*>(storage);
+
+  WallSweep(const Model& m, const State& st, std::size_t slot, const WallContact* old_slots, int n_old, double step,
+            ContactOptions opt)
+      : model(m), s(st), i(slot), old(old_slots), old_count(n_old), dt(step), options(opt),
+        xi(st.position[slot]), ri(st.radius[slot]) {}
+
+  void add(const WallCandidate& c, int wall_material, Vec3& f, Vec3& t) {
+    if (nfresh == kMaxWallContacts) {
+      ++overflow;
+      return;
+    }
+    // History: the same triangle (or plane) as last step, else a contact of the same wall
+    // whose normal has hardly turned (the sphere slid onto a neighbouring triangle).
+    int match = -1;
+    for (int o = 0; o < old_count; ++o)
+      if (old[o].wall == c.wall && old[o].triangle == c.triangle) {
+        match = o;
+        break;
+      }
+    if (match < 0)
+      for (int o = 0; o < old_count; ++o)
+        if (old[o].wall == c.wall && dot(old[o].normal, c.normal) > 0.95) {
+          match = o;
+          break;
+        }
+    WallContact& wc = *new (&fresh[nfresh++]) WallContact;
+    wc.wall = c.wall;
+    wc.triangle = c.triangle;
+    wc.normal = c.normal;
+    if (match >= 0) wc.history = old[match].history;
+
+    const Vec3 wi = s.omega[i];
+    ContactKinematics kin;
+    kin.normal = c.normal;
+    kin.overlap = ri - c.distance;
+    kin.arm_i = c.distance;
+    kin.arm_j = 0.0;
+    kin.omega_i = wi;
+    kin.omega_j = Vec3{};
+    kin.omega_rel = wi;
+    kin.v_rel = s.velocity[i] - cross(kin.arm_i * wi, kin.normal);
+    kin.r_eff = ri;
+    kin.m_eff = s.mass[i];
+    const ContactForces cf = hertz_mindlin(kin, model.pair(s.material[i], wall_material), options, dt, wc.history);
+    f += cf.force_on_i;
+    t += cf.torque_i;
+  }
+};
+
+// Plane and mesh contacts, per sphere (each thread writes only its own spheres).
+void wall_stage(const Model& model, State& s) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
-  const std::int32_t* row = nl.row_start.data();
-  const std::int32_t* col = nl.col_start.data();
-  const std::int32_t* col_pair = nl.col_pair.data();
-  const std::uint8_t* touching = nl.touching.data();
-  const PairOutput* out = nl.output.data();
-  const Vec3 g = model.gravity;
   const double dt = model.dt;
   const ContactOptions options = model.contact;
   const int nplane = static_cast<int>(model.planes.size());
   const bool have_walls = nplane > 0 || !model.meshes.empty();
+  if (!have_walls) return;
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
+  Vec3 plane_point[64], plane_normal[64];
+  const int nquick = std::min(nplane, 64);
+  for (int p = 0; p < nquick; ++p) {
+    plane_point[p] = model.planes[static_cast<std::size_t>(p)].point;
+    plane_normal[p] = model.planes[static_cast<std::size_t>(p)].normal;
+  }
 
 #pragma omp parallel for schedule(static) reduction(+ : overflow) if (n > kParallelMinSpheres)
   for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f = s.mass[i] * g;
-    Vec3 t{};
-    for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
-      if (!touching[k]) continue;
-      f += out[k].force_on_i;
-      t += out[k].torque_i;
-    }
-    for (std::int32_t q = col[i]; q < col[i + 1]; ++q) {
-      const std::int32_t k = col_pair[q];
-      if (!touching[k]) continue;
-      f -= out[k].force_on_i;
-      t += out[k].torque_j;
-    }
-
-    if (have_walls) {
+    Vec3 f{}, t{};
+    // Fast exit for the many spheres that touch no wall and held no wall contact last step.
+    if (s.wall_count[i] == 0 && !(have_candidates && tc.row_start[i] != tc.row_start[i + 1])) {
       const Vec3 xi = s.position[i];
       const double ri = s.radius[i];
-      WallCandidate cand[kMaxCandidates];
-      int nc = 0;
+      bool near = false;
+      for (int p = 0; p < nquick; ++p) {
+        const double d = dot(xi - plane_point[p], plane_normal[p]);
+        near |= (d < ri) & (d > -ri);
+      }
+      if (!near && nquick == nplane) continue;
+    }
+    if (have_walls) {
+      WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
+      WallSweep sweep{model, s, static_cast<std::size_t>(i), slots, s.wall_count[i], dt, options};
       for (int p = 0; p < nplane; ++p) {
         const Plane& pl = model.planes[static_cast<std::size_t>(p)];
-        const double d = dot(xi - pl.point, pl.normal);
+        const double d = dot(sweep.xi - pl.point, pl.normal);
         // One-sided: a sphere more than a radius behind the plane is not its business.
-        if (d >= ri || d <= -ri) continue;
-        if (nc < kMaxCandidates) cand[nc++] = {p, -1, d, xi - d * pl.normal, pl.normal};
+        if (d >= sweep.ri || d <= -sweep.ri) continue;
+        sweep.add({p, -1, d, sweep.xi - d * pl.normal, pl.normal}, pl.material, f, t);
       }
-      if (have_candidates) {
+      if (have_candidates && tc.row_start[i] != tc.row_start[i + 1]) {
+        // Mesh contacts go through the double-push filter, so collect them first.
+        alignas(WallCandidate) unsigned char storage[sizeof(WallCandidate) * kMaxCandidates];
+        WallCandidate* cand = reinterpret_cast<WallCandidate*>(storage);
+        int nc = 0;
         for (std::int32_t q = tc.row_start[i]; q < tc.row_start[i + 1]; ++q) {
           const TriangleMesh& mesh = model.meshes[static_cast<std::size_t>(tc.mesh[q])];
           const auto& tri = mesh.triangles[static_cast<std::size_t>(tc.triangle[q])];
-          const ClosestPoint cp =
-              closest_point_on_triangle(xi, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
-          const Vec3 d = xi - cp.point;
+          const ClosestPoint cp = closest_point_on_triangle(sweep.xi, mesh.vertices[tri[0]], mesh.vertices[tri[1]],
+                                                            mesh.vertices[tri[2]]);
+          const Vec3 d = sweep.xi - cp.point;
           const double d2 = norm2(d);
-          if (d2 >= ri * ri || d2 == 0.0) continue;
+          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
           const double dist = std::sqrt(d2);
-          if (nc < kMaxCandidates) cand[nc++] = {nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
-        }
-      }
-      WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
-      const int old_count = s.wall_count[i];
-      WallContact fresh[kMaxWallContacts];
-      int nfresh = 0;
-      if (nc > 0) {
-        nc = filter_wall_candidates(cand, nc, 1e-9 * ri);
-        const Vec3 vi = s.velocity[i], wi = s.omega[i];
-        for (int q = 0; q < nc; ++q) {
-          if (nfresh == kMaxWallContacts) {
+          if (nc == kMaxCandidates) {
             ++overflow;
             break;
           }
-          const WallCandidate& c = cand[q];
-          // History: the same triangle (or plane) as last step, else a contact of the same wall
-          // whose normal has hardly turned (the sphere slid onto a neighbouring triangle).
-          WallContact wc;
-          wc.wall = c.wall;
-          wc.triangle = c.triangle;
-          wc.normal = c.normal;
-          int match = -1;
-          for (int o = 0; o < old_count; ++o)
-            if (slots[o].wall == c.wall && slots[o].triangle == c.triangle) { match = o; break; }
-          if (match < 0)
-            for (int o = 0; o < old_count; ++o)
-              if (slots[o].wall == c.wall && dot(slots[o].normal, c.normal) > 0.95) { match = o; break; }
-          if (match >= 0) wc.history = slots[match].history;
-
-          const int material = c.wall < nplane ? model.planes[static_cast<std::size_t>(c.wall)].material
-                                               : model.meshes[static_cast<std::size_t>(c.wall - nplane)].material;
-          ContactKinematics kin;
-          kin.normal = c.normal;
-          kin.overlap = ri - c.distance;
-          kin.arm_i = c.distance;
-          kin.arm_j = 0.0;
-          kin.omega_i = wi;
-          kin.omega_j = Vec3{};
-          kin.omega_rel = wi;
-          kin.v_rel = vi - cross(kin.arm_i * wi, kin.normal);
-          kin.r_eff = ri;
-          kin.m_eff = s.mass[i];
-          const ContactForces cf = hertz_mindlin(kin, model.pair(s.material[i], material), options, dt, wc.history);
-          f += cf.force_on_i;
-          t += cf.torque_i;
-          fresh[nfresh++] = wc;
+          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
         }
+        nc = filter_wall_candidates(cand, nc, 1e-9 * sweep.ri);
+        for (int q = 0; q < nc; ++q)
+          sweep.add(cand[q], model.meshes[static_cast<std::size_t>(cand[q].wall - nplane)].material, f, t);
       }
-      for (int q = 0; q < nfresh; ++q) slots[q] = fresh[q];
-      s.wall_count[i] = static_cast<std::uint8_t>(nfresh);
+      overflow += sweep.overflow;
+      for (int q = 0; q < sweep.nfresh; ++q) slots[q] = sweep.fresh[q];
+      s.wall_count[i] = static_cast<std::uint8_t>(sweep.nfresh);
     }
-    s.force[i] = f;
-    s.torque[i] = t;
+    s.force[i] += f;
+    s.torque[i] += t;
   }
   s.status.wall_slots_overflow += overflow;
 }
@@ -252,7 +431,7 @@ void compute_forces(const Model& model, State& s) {
   }
   if (neighbour_list_stale(s)) build_neighbours(model, s);
   pair_stage(model, s);
-  gather_stage(model, s);
+  wall_stage(model, s);
   s.forces_ready = true;
 }
 
@@ -261,7 +440,7 @@ void step(const Model& model, State& s) {
   kick_drift(model, s);
   if (neighbour_list_stale(s)) build_neighbours(model, s);
   pair_stage(model, s);
-  gather_stage(model, s);
+  wall_stage(model, s);
   kick(model, s);
   s.time += model.dt;
   ++s.step;

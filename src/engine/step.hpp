@@ -2,8 +2,8 @@
 // Model::dt with velocity Verlet:
 //   kick_drift        v += dt/2 F/m, omega += dt/2 T/I, x += dt v
 //   build_neighbours  only when a sphere has moved more than skin/2 (neighbour.hpp)
-//   pair_stage        sphere-sphere contact forces, one output slot per pair
-//   gather_stage      per sphere: gravity + pair outputs + plane and mesh contacts
+//   pair_stage        gravity and sphere-sphere contact forces (Newton's third law at once)
+//   wall_stage        per sphere: plane and mesh contacts
 //   kick              v += dt/2 F/m, omega += dt/2 T/I
 // Damping uses the half-step velocity, as LAMMPS and LIGGGHTS do.
 #pragma once
