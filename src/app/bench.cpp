@@ -14,42 +14,10 @@
 #include "engine/model.hpp"
 #include "engine/state.hpp"
 #include "engine/step.hpp"
+#include "app/problems.hpp"
 
 namespace wheatdem::app {
 namespace {
-
-// The settle benchmark's material and walls: density 1300 kg/m^3, E = 1.7e8 Pa, nu = 0.4,
-// e = 0.5, mu = 0.5, mu_r = 0.02 with LIGGGHTS' epsd2 rolling model, as the peers ran it.
-Model settle_model(double dt) {
-  Model m;
-  m.materials = {{"bench", 1300.0, 1.7e8, 0.4}};
-  set_pair_table(m, {PairProperties{0.5, 0.02, 0.5}});
-  m.contact.rolling = RollingModel::kEpsd2;
-  m.gravity = {0.0, 0.0, -9.81};
-  m.dt = dt;
-  m.skin = 0.3e-3;  // the peers' neighbour skin
-  m.planes = {{"x0", {0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 0}, {"x1", {0.1, 0.0, 0.0}, {-1.0, 0.0, 0.0}, 0},
-              {"y0", {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 0}, {"y1", {0.0, 0.1, 0.0}, {0.0, -1.0, 0.0}, 0},
-              {"floor", {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 0}};
-  return m;
-}
-
-// 20,000 spheres on a cubic lattice of spacing 3.3 mm, 30 x 30 per layer, first layer at
-// z = 1.65 mm, with +-0.1 mm of jitter in x and y from a fixed seed.
-State settle_lattice() {
-  State s;
-  std::mt19937_64 rng(20240601);
-  auto jitter = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0) * 0.1e-3; };
-  const double spacing = 3.3e-3, radius = 1.5e-3;
-  for (int k = 0; s.sphere_count() < 20000; ++k)
-    for (int j = 0; j < 30 && s.sphere_count() < 20000; ++j)
-      for (int i = 0; i < 30 && s.sphere_count() < 20000; ++i) {
-        const double x = 0.5 * spacing + i * spacing + jitter();
-        const double y = 0.5 * spacing + j * spacing + jitter();
-        add_sphere(s, 1300.0, 0, radius, {x, y, 0.5 * spacing + k * spacing});
-      }
-  return s;
-}
 
 State read_spheres(const std::string& path) {
   std::ifstream in(path);

@@ -1,38 +1,104 @@
-// The wheatdem program: subcommands run, bench (and, later, plant, lab, ...). Library code
-// never exits; this file turns errors into messages and exit codes (2 = bad input).
+// The wheatdem program. Library code never exits; this file turns errors into messages and
+// exit codes: 0 success, 1 the run failed (numerical trouble, I/O), 2 bad input.
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "app/bench.hpp"
+#include "app/run.hpp"
+#include "io/builtin_scenarios.hpp"
+#include "io/scenario.hpp"
+
+namespace {
+
+constexpr int kExitRunFailed = 1;
+constexpr int kExitBadInput = 2;
+
+// "pour" or "builtin:pour" name a built-in scenario; anything else is a file.
+wheatdem::io::Scenario load(const std::string& what, const std::vector<std::string>& overrides) {
+  std::string name = what;
+  if (name.rfind("builtin:", 0) == 0) name = name.substr(8);
+  if (!std::filesystem::exists(what)) {
+    for (const std::string& b : wheatdem::io::builtin_scenario_names())
+      if (b == name)
+        return wheatdem::io::load_scenario_string(wheatdem::io::builtin_scenario(name), "<built-in " + name + ">",
+                                                  overrides);
+  }
+  return wheatdem::io::load_scenario_file(what, overrides);
+}
+
+int run(const std::string& what, const std::vector<std::string>& overrides, std::string out, int threads,
+        bool progress) {
+  wheatdem::io::Scenario sc = load(what, overrides);
+  if (threads > 0) sc.threads = threads;
+  if (out.empty()) out = "results/" + sc.name;
+  wheatdem::app::RunOptions options;
+  options.out_dir = out;
+  options.progress = progress;
+  const wheatdem::app::RunReport report = wheatdem::app::run_scenario(sc, options);
+  if (!report.ok) {
+    fmt::print(stderr, "wheatdem: run failed: {}\n(partial results in {}; earlier results in {} untouched)\n",
+               report.failure, report.out_dir.string(), out);
+    return kExitRunFailed;
+  }
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"wheatdem: DEM simulation of wheat plants and the machines that harvest them"};
+  CLI::App app{"wheatdem: DEM simulation of wheat plants and the machines that harvest them.\n"
+               "Run bare, it runs the built-in 'pour' scenario into results/pour."};
   app.require_subcommand(0, 1);
+
+  std::string scenario;
+  std::vector<std::string> overrides;
+  std::string out;
+  int threads = 0;
+  bool quiet = false;
+  CLI::App* run_cmd = app.add_subcommand("run", "run a scenario file (or a built-in: pour, mesh_drop)");
+  run_cmd->add_option("scenario", scenario, "TOML scenario file, or the name of a built-in scenario")->required();
+  run_cmd->add_option("--set", overrides, "override a key: --set simulation.duration=0.1 (repeatable)");
+  run_cmd->add_option("--out", out, "results folder (default results/<name>)");
+  run_cmd->add_option("--threads", threads, "OpenMP threads (default: the scenario's, else all cores)");
+  run_cmd->add_flag("--quiet", quiet, "no progress line");
+
+  CLI::App* list_cmd = app.add_subcommand("scenarios", "list the built-in scenarios");
 
   wheatdem::app::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "time a benchmark problem; last line sphere_steps_per_s=<n>");
   bench_cmd->add_option("problem", bench.problem, "settle")->required();
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)");
   bench_cmd->add_option("--from", bench.from_file, "start state, one 'x y z radius' (m) per line");
-  bench_cmd->add_option("--steps", bench.timed_steps, "timed steps");
-  bench_cmd->add_option("--warm", bench.warm_steps, "untimed steps before timing");
+  bench_cmd->add_option("--steps", bench.timed_steps, "timed steps (default 5000)");
+  bench_cmd->add_option("--warm", bench.warm_steps, "untimed steps before timing (default 1000)");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? 0 : kExitBadInput;
   }
   try {
     if (*bench_cmd) {
       wheatdem::app::run_bench(bench);
       return 0;
     }
+    if (*list_cmd) {
+      for (const std::string& b : wheatdem::io::builtin_scenario_names()) fmt::print("{}\n", b);
+      return 0;
+    }
+    if (*run_cmd) return run(scenario, overrides, out, threads, !quiet);
+    return run("pour", {}, "", 0, true);  // the default job
+  } catch (const wheatdem::io::ScenarioError& e) {
+    fmt::print(stderr, "wheatdem: error: {}\n", e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "wheatdem: error: {}\n", e.what());
-    return 2;
+    return kExitRunFailed;
   }
-  return 0;
 }

@@ -1,0 +1,192 @@
+#include "app/run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "engine/step.hpp"
+#include "io/csv.hpp"
+#include "io/json.hpp"
+#include "io/vtk.hpp"
+
+namespace wheatdem::app {
+namespace fs = std::filesystem;
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 60) return fmt::format("{:.0f} s", s);
+  if (s < 3600) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f} h {:02.0f} min", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+// A plane is drawn as a square big enough to show the scene: twice the extent of the spheres.
+double plane_display_half_extent(const State& s) {
+  double extent = 0.0;
+  for (std::size_t i = 0; i < s.sphere_count(); ++i)
+    extent = std::max({extent, std::fabs(s.position[i].x), std::fabs(s.position[i].y), std::fabs(s.position[i].z)});
+  return std::max(0.05, 1.2 * extent);
+}
+
+}  // namespace
+
+RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
+  if (sc.threads > 0) omp_set_num_threads(sc.threads);
+  const Model& model = sc.model;
+  State& state = sc.state;
+  RunReport report;
+
+  const fs::path out = options.out_dir;
+  const fs::path staging = fs::path(out.string() + ".partial");
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging / "frames", ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create results folder: {}", staging.string(), ec.message()));
+
+  const TimeStepEstimate& est = sc.dt_estimate;
+  fmt::print("wheatdem run: {} ({}), {} spheres, {} planes, {} meshes\n", sc.name, sc.source, state.sphere_count(),
+             model.planes.size(), model.meshes.size());
+  fmt::print("time step {:.4g} s = {:.3g} x the {} bound {:.4g} s (Rayleigh {:.4g} s, Hertz contact {:.4g} s and "
+             "spring period {:.4g} s at {:.3g} m/s)\n",
+             model.dt, model.dt / est.limit, est.binding, est.limit, est.rayleigh, est.hertz_contact,
+             est.spring_period, est.impact_speed);
+  for (const std::string& w : sc.warnings) fmt::print("warning: {}\n", w);
+
+  const std::int64_t total_steps = static_cast<std::int64_t>(std::ceil(sc.duration / model.dt - 1e-9));
+  const std::int64_t output_every = std::max<std::int64_t>(1, std::llround(sc.output.interval / model.dt));
+
+  // Static geometry: one file per wall, referenced by every time step of the series.
+  std::vector<io::PvdEntry> pvd;
+  std::vector<std::string> wall_files;
+  if (sc.output.vtk) {
+    const double half = plane_display_half_extent(state);
+    for (std::size_t p = 0; p < model.planes.size(); ++p) {
+      const std::string f = fmt::format("frames/plane_{}.vtp", p);
+      io::write_plane_vtp(staging / f, model.planes[p], half);
+      wall_files.push_back(f);
+    }
+    for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+      const std::string f = fmt::format("frames/mesh_{}.vtp", m);
+      io::write_mesh_vtp(staging / f, model.meshes[m]);
+      wall_files.push_back(f);
+    }
+  }
+  io::CsvWriter csv(staging / "timeseries.csv",
+                    {"time_s", "kinetic_energy_J", "rotational_energy_J", "potential_energy_J", "sphere_contacts",
+                     "wall_contacts", "neighbour_builds"});
+  int frame = 0;
+  auto write_output = [&] {
+    const double row[] = {state.time,
+                          translational_kinetic_energy(state),
+                          rotational_kinetic_energy(state),
+                          gravitational_potential_energy(model, state),
+                          static_cast<double>(sphere_contact_count(state)),
+                          static_cast<double>(wall_contact_count(state)),
+                          static_cast<double>(state.neighbours.builds)};
+    csv.row(row);
+    if (!sc.output.vtk) return;
+    const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame++);
+    io::write_spheres_vtp(staging / f, state);
+    pvd.push_back({state.time, 0, f});
+    for (std::size_t w = 0; w < wall_files.size(); ++w) pvd.push_back({state.time, static_cast<int>(w + 1), wall_files[w]});
+  };
+
+  compute_forces(model, state);
+  write_output();
+  const bool tty = isatty(fileno(stderr));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_progress = t0;
+  for (std::int64_t k = 1; k <= total_steps; ++k) {
+    step(model, state);
+    if (!state.status.ok()) {
+      report.ok = false;
+      report.failure = fmt::format("numerical trouble at t = {:.6g} s (step {}): {} spheres with a non-finite position; "
+                                   "the time step is probably too large for the materials",
+                                   state.time, state.step, state.status.nan_spheres);
+      break;
+    }
+    if (k % output_every == 0 || k == total_steps) write_output();
+    if (options.progress && (k & 63) == 0 && seconds_since(last_progress) > (tty ? 0.5 : 10.0)) {
+      last_progress = std::chrono::steady_clock::now();
+      const double wall = seconds_since(t0);
+      const double rate = static_cast<double>(k) / wall;
+      fmt::print(stderr, "{}t = {:.4g} / {:.4g} s  {:.0f} steps/s  {:.3g} sphere-steps/s  ETA {}  contacts {}{}",
+                 tty ? "\r" : "", state.time, sc.duration, rate, rate * static_cast<double>(state.sphere_count()),
+                 format_duration(static_cast<double>(total_steps - k) / rate), sphere_contact_count(state),
+                 tty ? "   " : "\n");
+      std::fflush(stderr);
+    }
+  }
+  if (options.progress && tty) fmt::print(stderr, "\n");
+  report.wall_seconds = seconds_since(t0);
+  report.steps = state.step;
+  report.simulated_time = state.time;
+  report.sphere_steps_per_s = report.wall_seconds > 0
+                                  ? static_cast<double>(state.step) * static_cast<double>(state.sphere_count()) /
+                                        report.wall_seconds
+                                  : 0.0;
+  csv.flush();
+  if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
+
+  io::Json summary = io::Json::object();
+  summary["scenario"] = sc.name;
+  summary["source"] = sc.source;
+  summary["status"] = report.ok ? std::string("ok") : report.failure;
+  summary["spheres"] = static_cast<std::int64_t>(state.sphere_count());
+  summary["steps"] = report.steps;
+  summary["time_step_s"] = model.dt;
+  io::Json bound = io::Json::object();
+  bound["binding"] = est.binding;
+  bound["limit_s"] = est.limit;
+  bound["rayleigh_s"] = est.rayleigh;
+  bound["hertz_contact_s"] = est.hertz_contact;
+  bound["spring_period_s"] = est.spring_period;
+  bound["impact_speed_m_s"] = est.impact_speed;
+  summary["time_step_estimate"] = std::move(bound);
+  summary["simulated_time_s"] = report.simulated_time;
+  summary["wall_time_s"] = report.wall_seconds;
+  summary["sphere_steps_per_s"] = report.sphere_steps_per_s;
+  summary["threads"] = static_cast<std::int64_t>(omp_get_max_threads());
+  io::Json fin = io::Json::object();
+  fin["kinetic_energy_J"] = translational_kinetic_energy(state);
+  fin["rotational_energy_J"] = rotational_kinetic_energy(state);
+  fin["potential_energy_J"] = gravitational_potential_energy(model, state);
+  fin["sphere_contacts"] = sphere_contact_count(state);
+  fin["wall_contacts"] = wall_contact_count(state);
+  fin["max_overlap_ratio"] = state.status.max_overlap_ratio;
+  fin["state_hash"] = fmt::format("{:016x}", state_hash(state));
+  summary["final"] = std::move(fin);
+  summary["neighbour_builds"] = state.neighbours.builds;
+  summary["frames"] = static_cast<std::int64_t>(frame);
+  io::write_text_file_atomic(staging / "summary.json", summary.dump(2) + "\n");
+
+  fmt::print("{} steps, {:.4g} s simulated in {:.3g} s wall: {:.3g} sphere-steps/s\n", report.steps,
+             report.simulated_time, report.wall_seconds, report.sphere_steps_per_s);
+  if (!report.ok) {
+    report.out_dir = staging;
+    return report;
+  }
+  // Swap the finished results in: the old folder goes only once the new one is complete.
+  const fs::path old = fs::path(out.string() + ".old");
+  fs::remove_all(old, ec);
+  if (fs::exists(out)) fs::rename(out, old);
+  fs::rename(staging, out);
+  fs::remove_all(old, ec);
+  report.out_dir = out;
+  fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", out.string(), sc.output.vtk ? ", frames.pvd" : "");
+  return report;
+}
+
+}  // namespace wheatdem::app

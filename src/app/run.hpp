@@ -1,0 +1,33 @@
+// The run driver: takes a compiled scenario through its duration, writing the results folder
+// (VTK frames with a .pvd index, timeseries.csv, summary.json) and a live progress line.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "io/scenario.hpp"
+
+namespace wheatdem::app {
+
+struct RunOptions {
+  std::filesystem::path out_dir;  // results folder; replaced only when the run succeeds
+  bool progress = true;           // live progress line on stderr
+};
+
+struct RunReport {
+  bool ok = true;
+  std::string failure;  // why the run stopped early (numerical trouble), when !ok
+  std::int64_t steps = 0;
+  double simulated_time = 0.0;  // s
+  double wall_seconds = 0.0;
+  double sphere_steps_per_s = 0.0;
+  std::filesystem::path out_dir;  // where the results are (the .partial folder if !ok)
+};
+
+// Runs the scenario. The results are written into `<out>.partial` and moved onto `<out>` at
+// the end, so an earlier run's results stay whole until a new run has finished, and are never
+// touched by a run that fails. Throws std::runtime_error for I/O failures.
+RunReport run_scenario(io::Scenario& scenario, const RunOptions& options);
+
+}  // namespace wheatdem::app
