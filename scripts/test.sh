@@ -4,4 +4,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 cd build
-ctest --output-on-failure -j"$(nproc)" --timeout 900
+# Serially: each test already uses every core through OpenMP, and two threaded tests sharing
+# two cores slow each other down many times over (spinning barriers).
+ctest --output-on-failure --timeout 900

@@ -21,7 +21,7 @@ namespace {
 
 State read_spheres(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  if (!in) throw std::invalid_argument(fmt::format("{}: cannot open", path));
   State s;
   std::string line;
   int line_no = 0;
@@ -31,10 +31,10 @@ State read_spheres(const std::string& path) {
     std::istringstream ls(line);
     double x, y, z, r;
     if (!(ls >> x >> y >> z >> r) || r <= 0.0)
-      throw std::runtime_error(fmt::format("{}:{}: expected 'x y z radius' in metres with radius > 0", path, line_no));
+      throw std::invalid_argument(fmt::format("{}:{}: expected 'x y z radius' in metres with radius > 0", path, line_no));
     add_sphere(s, 1300.0, 0, r, {x, y, z});
   }
-  if (s.sphere_count() == 0) throw std::runtime_error(fmt::format("{}: no spheres", path));
+  if (s.sphere_count() == 0) throw std::invalid_argument(fmt::format("{}: no spheres", path));
   return s;
 }
 
@@ -45,7 +45,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 BenchResult run_bench(const BenchOptions& o) {
-  if (o.problem != "settle") throw std::runtime_error(fmt::format("unknown benchmark '{}' (known: settle)", o.problem));
+  if (o.problem != "settle") throw std::invalid_argument(fmt::format("unknown benchmark '{}' (known: settle)", o.problem));
   if (o.threads > 0) omp_set_num_threads(o.threads);
   BenchResult r;
   r.threads = omp_get_max_threads();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,9 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run(scenario, overrides, out, threads, !quiet);
     return run("pour", {}, "", 0, true);  // the default job
   } catch (const wheatdem::io::ScenarioError& e) {
+    fmt::print(stderr, "wheatdem: error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {  // bad options or input files of bench and others
     fmt::print(stderr, "wheatdem: error: {}\n", e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {

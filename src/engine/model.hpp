@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/body.hpp"
+#include "engine/bond.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -75,6 +77,8 @@ struct Model {
   double dt = 1e-6;               // s
   double skin = 0.0;              // Verlet skin, m; 0 = choose from the largest radius at init
   ContactOptions contact;
+  std::vector<BodyTemplate> body_templates;  // rigid multi-sphere bodies (body.hpp)
+  std::vector<BondParameters> bond_types;    // parallel bond types (bond.hpp)
 
   int material_count() const { return static_cast<int>(materials.size()); }
   const PairCoefficients& pair(int a, int b) const {

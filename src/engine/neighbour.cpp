@@ -169,6 +169,7 @@ void build_neighbours(const Model& model, State& state) {
   NeighbourList& nl = state.neighbours;
   const std::size_t n = state.sphere_count();
   if (nl.skin <= 0.0) nl.skin = model.skin > 0.0 ? model.skin : default_skin(state);
+  if (state.sphere_body.size() != n) state.sphere_body.assign(n, -1);  // a State built without add_sphere
   double rmax = 0.0;
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
@@ -214,6 +215,7 @@ void build_neighbours(const Model& model, State& state) {
     permute(state.inv_inertia, order, sd);
     permute_all(state.material, order);
     permute_all(state.sphere_id, order);
+    permute_all(state.sphere_body, order);
     permute_all(state.wall_count, order);
     std::vector<WallContact> wc(state.wall_contacts.size());
     for (std::size_t k = 0; k < n; ++k)
@@ -221,6 +223,44 @@ void build_neighbours(const Model& model, State& state) {
         wc[k * kMaxWallContacts + s] = state.wall_contacts[static_cast<std::size_t>(order[k]) * kMaxWallContacts + s];
     state.wall_contacts.swap(wc);
   }
+
+  // Bodies and bonds hold stable ids; their id -> slot table follows the permutation.
+  if (state.slot_of_id.size() != static_cast<std::size_t>(state.next_sphere_id))
+    state.slot_of_id.assign(static_cast<std::size_t>(state.next_sphere_id), -1);
+  for (std::size_t k = 0; k < n; ++k) state.slot_of_id[static_cast<std::size_t>(state.sphere_id[k])] = static_cast<std::int32_t>(k);
+
+  // Intact bonds by slot (compressed rows, each pair under both spheres): a bonded pair does
+  // not enter the list, nor do two spheres of one body (SPEC 1.2).
+  std::vector<std::int32_t> bonded_start, bonded_partner;
+  const BondState& bonds = state.bonds;
+  if (bonds.count() > 0) {
+    bonded_start.assign(n + 1, 0);
+    for (std::size_t b = 0; b < bonds.count(); ++b) {
+      if (bonds.broken[b]) continue;
+      ++bonded_start[static_cast<std::size_t>(state.slot_of_id[bonds.sphere_a[b]]) + 1];
+      ++bonded_start[static_cast<std::size_t>(state.slot_of_id[bonds.sphere_b[b]]) + 1];
+    }
+    for (std::size_t i = 1; i <= n; ++i) bonded_start[i] += bonded_start[i - 1];
+    bonded_partner.resize(static_cast<std::size_t>(bonded_start[n]));
+    std::vector<std::int32_t> fill(bonded_start.begin(), bonded_start.end() - 1);
+    for (std::size_t b = 0; b < bonds.count(); ++b) {
+      if (bonds.broken[b]) continue;
+      const std::int32_t sa = state.slot_of_id[bonds.sphere_a[b]], sb = state.slot_of_id[bonds.sphere_b[b]];
+      bonded_partner[static_cast<std::size_t>(fill[sa]++)] = sb;
+      bonded_partner[static_cast<std::size_t>(fill[sb]++)] = sa;
+    }
+  }
+  const bool have_bodies = state.bodies.count() > 0;
+  const std::int32_t* body = state.sphere_body.data();
+  const std::int32_t* bstart = bonded_start.data();
+  const std::int32_t* bpartner = bonded_partner.data();
+  auto excluded = [&](std::int64_t i, std::int32_t j) {
+    if (have_bodies && body[i] >= 0 && body[i] == body[j]) return true;
+    if (bstart == nullptr || bstart[i] == bstart[i + 1]) return false;
+    for (std::int32_t q = bstart[i]; q < bstart[i + 1]; ++q)
+      if (bpartner[q] == j) return true;
+    return false;
+  };
 
   // 2. The pair list in the new slots, two passes (count, fill) so that rows come out in a
   //    fixed order whatever the number of threads.
@@ -256,7 +296,7 @@ void build_neighbours(const Model& model, State& state) {
           for (std::int32_t j = std::max<std::int32_t>(cell_start[static_cast<std::size_t>(c)], static_cast<std::int32_t>(i) + 1);
                j < end; ++j) {
             const double cut = ri + r[j];
-            if (norm2(xi - x[j]) < cut * cut) emit(j);
+            if (norm2(xi - x[j]) < cut * cut && !excluded(i, j)) emit(j);
           }
         }
       }
@@ -298,6 +338,21 @@ void build_neighbours(const Model& model, State& state) {
           break;
         }
       }
+    }
+  }
+
+  // Broken bonds whose spheres still overlap: their born overlap is the zero of the contact.
+  nl.overlap_offset.clear();
+  if (!bonds.relaxing.empty()) {
+    nl.overlap_offset.assign(npair, 0.0);
+    for (const std::int64_t b : bonds.relaxing) {
+      const std::int32_t sa = state.slot_of_id[bonds.sphere_a[b]], sb = state.slot_of_id[bonds.sphere_b[b]];
+      const std::int32_t lo_s = std::min(sa, sb), hi_s = std::max(sa, sb);
+      for (std::int32_t q = nl.row_start[lo_s]; q < nl.row_start[lo_s + 1]; ++q)
+        if (nl.partner[q] == hi_s) {
+          nl.overlap_offset[static_cast<std::size_t>(q)] = bonds.born_overlap[static_cast<std::size_t>(b)];
+          break;
+        }
     }
   }
 

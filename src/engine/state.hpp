@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/body.hpp"
+#include "engine/bond.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -30,6 +32,9 @@ struct NeighbourList {
   std::vector<std::int32_t> partner;    // (npair): j of each pair
   std::vector<ContactHistory> history;  // (npair)
   std::vector<std::uint8_t> touching;   // (npair): 1 while the pair overlaps
+  // (npair) m, subtracted from the overlap before the contact law: the born overlap of a
+  // broken bond's pair (bond.hpp). Empty while no pair has one (the common case).
+  std::vector<double> overlap_offset;
   std::vector<std::vector<DeferredPairForce>> deferred;  // per thread, scratch of pair_stage
   std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
   std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
@@ -86,6 +91,21 @@ struct State {
   std::vector<double> inv_inertia;     // (n) 1/(kg m^2), solid sphere 2/5 m r^2
   std::vector<std::int32_t> material;  // (n) index into Model::materials
   std::vector<std::int64_t> sphere_id; // (n) stable id
+  std::vector<std::int32_t> sphere_body; // (n) owning body index, -1 for a lone sphere
+
+  // --- by stable sphere id (never permuted) ---
+  std::vector<std::int32_t> slot_of_id;   // (next_sphere_id) current slot of each id; build_neighbours refreshes it
+  std::vector<std::int32_t> group_of_id;  // (next_sphere_id) user group of each sphere (its body's, if any)
+
+  // --- external loads and rigid bodies, bonds ---
+  struct AppliedLoad {
+    std::int64_t sphere_id;
+    Vec3 force;   // N, at the sphere centre
+    Vec3 torque;  // N m
+  };
+  std::vector<AppliedLoad> loads;  // applied every step after the contact and bond stages
+  BodyState bodies;
+  BondState bonds;
 
   // --- walls (per slot, kMaxWallContacts each) ---
   std::vector<WallContact> wall_contacts;    // (n x kMaxWallContacts)
@@ -107,6 +127,9 @@ struct State {
 // Appends one sphere at rest-free state; mass and inertia from the material density.
 // Returns its slot. Only for set-up (allocates).
 std::size_t add_sphere(State& state, double density, int material, double radius, const Vec3& position,
-                       const Vec3& velocity = {}, const Vec3& omega = {});
+                       const Vec3& velocity = {}, const Vec3& omega = {}, int group = 0);
+
+// Holds a lone sphere fixed (infinite mass and inertia): set-up and tests.
+void fix_sphere(State& state, std::int64_t sphere_id);
 
 }  // namespace wheatdem

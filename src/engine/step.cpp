@@ -7,6 +7,8 @@
 
 #include <omp.h>
 
+#include "engine/body.hpp"
+#include "engine/bond.hpp"
 #include "engine/contact_law.hpp"
 #include "engine/geometry.hpp"
 #include "engine/neighbour.hpp"
@@ -105,6 +107,7 @@ void pair_stage_t(const Model& model, State& s) {
   const std::int32_t* mat = s.material.data();
   const std::int32_t* row = nl.row_start.data();
   const std::int32_t* partner = nl.partner.data();
+  const double* offset = nl.overlap_offset.empty() ? nullptr : nl.overlap_offset.data();  // bond.hpp
   ContactHistory* hist = nl.history.data();
   std::uint8_t* touching = nl.touching.data();
   Vec3* force = s.force.data();
@@ -129,7 +132,39 @@ void pair_stage_t(const Model& model, State& s) {
     unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);
     PairBatch& b = *reinterpret_cast<PairBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
     int nb = 0;
+    // Second half of a batch: the lanes so far hold only pair, i, j and x_i - x_j; fill in the
+    // rest, run the law over the batch, scatter forces and history back.
     auto flush = [&] {
+      for (int l = 0; l < nb; ++l) {
+        const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
+        const double off = offset != nullptr ? offset[k] : 0.0;
+        b.ri[l] = r[i] - 0.5 * off;
+        b.rj[l] = r[j] - 0.5 * off;
+        const Vec3 dv = v[i] - v[j];
+        b.vx[l] = dv.x;
+        b.vy[l] = dv.y;
+        b.vz[l] = dv.z;
+        b.wix[l] = w[i].x;
+        b.wiy[l] = w[i].y;
+        b.wiz[l] = w[i].z;
+        b.wjx[l] = w[j].x;
+        b.wjy[l] = w[j].y;
+        b.wjz[l] = w[j].z;
+        b.inv_mi[l] = inv_m[i];
+        b.inv_mj[l] = inv_m[j];
+        const PairCoefficients& c = pairs[static_cast<std::ptrdiff_t>(mat[i]) * nmat + mat[j]];
+        b.e_star[l] = c.e_star;
+        b.g_star[l] = c.g_star;
+        b.beta[l] = c.beta;
+        b.mu[l] = c.friction;
+        b.mu_r[l] = c.rolling_friction;
+        b.sx[l] = hist[k].shear.x;
+        b.sy[l] = hist[k].shear.y;
+        b.sz[l] = hist[k].shear.z;
+        b.mx[l] = hist[k].roll_torque.x;
+        b.my[l] = hist[k].roll_torque.y;
+        b.mz[l] = hist[k].roll_torque.z;
+      }
       contact_batch<kRolling>(b, nb, fn_floor, dt);
       for (int l = 0; l < nb; ++l) {
         const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
@@ -153,55 +188,31 @@ void pair_stage_t(const Model& model, State& s) {
       force[i] = m[i] * g;
       torque[i] = Vec3{};
     }
+    // First half: select the touching pairs without a data-dependent branch (about a third of
+    // the list touches, in no predictable pattern: a branch here mispredicted on every few
+    // pairs and cost more than the contact law). Each candidate is written to the next lane and
+    // the lane count advances only if it touches.
     for (std::int64_t i = lo; i < hi; ++i) {
-      const Vec3 xi = x[i], vi = v[i], wi = w[i];
-      const double ri = r[i], inv_mi = inv_m[i];
-      const PairCoefficients* pair_row = pairs + static_cast<std::ptrdiff_t>(mat[i]) * nmat;
+      const Vec3 xi = x[i];
+      const double ri = r[i];
       for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
         const std::int32_t j = partner[k];
         const Vec3 d = xi - x[j];
-        const double rsum = ri + r[j];
-        if (norm2(d) >= rsum * rsum) {
-          if (touching[k]) {
-            touching[k] = 0;
-            hist[k] = ContactHistory{};
-          }
-          continue;
-        }
-        touching[k] = 1;
+        // A broken bond's born overlap (m) is the zero of its contact: shrinking both radii
+        // by half of it leaves the arms unchanged and moves the zero (bond.hpp).
+        const double off = offset != nullptr ? offset[k] : 0.0;
+        const double rsum = ri + r[j] - off;
+        const bool now = norm2(d) < rsum * rsum;
+        if (touching[k] && !now) hist[k] = ContactHistory{};  // a contact ended: rare
+        touching[k] = now;
         b.pair[nb] = k;
         b.i[nb] = static_cast<std::int32_t>(i);
         b.j[nb] = j;
         b.dx[nb] = d.x;
         b.dy[nb] = d.y;
         b.dz[nb] = d.z;
-        b.ri[nb] = ri;
-        b.rj[nb] = r[j];
-        const Vec3 dv = vi - v[j];
-        b.vx[nb] = dv.x;
-        b.vy[nb] = dv.y;
-        b.vz[nb] = dv.z;
-        b.wix[nb] = wi.x;
-        b.wiy[nb] = wi.y;
-        b.wiz[nb] = wi.z;
-        b.wjx[nb] = w[j].x;
-        b.wjy[nb] = w[j].y;
-        b.wjz[nb] = w[j].z;
-        b.inv_mi[nb] = inv_mi;
-        b.inv_mj[nb] = inv_m[j];
-        const PairCoefficients& c = pair_row[mat[j]];
-        b.e_star[nb] = c.e_star;
-        b.g_star[nb] = c.g_star;
-        b.beta[nb] = c.beta;
-        b.mu[nb] = c.friction;
-        b.mu_r[nb] = c.rolling_friction;
-        b.sx[nb] = hist[k].shear.x;
-        b.sy[nb] = hist[k].shear.y;
-        b.sz[nb] = hist[k].shear.z;
-        b.mx[nb] = hist[k].roll_torque.x;
-        b.my[nb] = hist[k].roll_torque.y;
-        b.mz[nb] = hist[k].roll_torque.z;
-        if (++nb == kBatch) flush();
+        nb += now;
+        if (nb == kBatch) flush();
       }
     }
     if (nb > 0) flush();
@@ -420,6 +431,26 @@ void kick_drift(const Model& model, State& s) {
   s.status.nan_spheres = bad;
 }
 
+// External loads (State::loads), by stable sphere id.
+void load_stage(State& s) {
+  for (const State::AppliedLoad& l : s.loads) {
+    const std::size_t k = static_cast<std::size_t>(s.slot_of_id[static_cast<std::size_t>(l.sphere_id)]);
+    s.force[k] += l.force;
+    s.torque[k] += l.torque;
+  }
+}
+
+// Every force stage after the neighbour list is up to date: contacts, bonds, loads, and the
+// sums onto rigid bodies.
+void force_stages(const Model& model, State& s) {
+  born_overlap_stage(s);
+  pair_stage(model, s);
+  wall_stage(model, s);
+  bond_stage(model, s);
+  if (!s.loads.empty()) load_stage(s);
+  if (s.bodies.count() > 0) body_force_sum(model.gravity, s);
+}
+
 }  // namespace
 
 void compute_forces(const Model& model, State& s) {
@@ -429,19 +460,43 @@ void compute_forces(const Model& model, State& s) {
     s.wall_count.assign(s.sphere_count(), 0);
     s.wall_contacts.assign(s.sphere_count() * kMaxWallContacts, WallContact{});
   }
+  if (s.bodies.count() > 0) place_body_spheres(s);
   if (neighbour_list_stale(s)) build_neighbours(model, s);
+  // Set-up forces only: a bond must not take a step's increment here.
   pair_stage(model, s);
   wall_stage(model, s);
+  if (!s.loads.empty()) load_stage(s);
+  if (s.bodies.count() > 0) body_force_sum(model.gravity, s);
+  // Bond forces at set-up are what the bonds hold (zero when they are born).
+  for (std::size_t k = 0; k < s.bonds.count(); ++k) {
+    if (s.bonds.broken[k]) continue;
+    const std::size_t ia = static_cast<std::size_t>(s.slot_of_id[s.bonds.sphere_a[k]]);
+    const std::size_t ib = static_cast<std::size_t>(s.slot_of_id[s.bonds.sphere_b[k]]);
+    const Vec3 n = s.bonds.axis[k];
+    const Vec3 f = s.bonds.force_n[k] * n + s.bonds.force_t[k];
+    const Vec3 m = s.bonds.moment_n[k] * n + s.bonds.moment_t[k];
+    const double dist = norm(s.position[ia] - s.position[ib]);
+    const Vec3 xc = s.position[ib] + (s.radius[ib] + 0.5 * (dist - s.radius[ia] - s.radius[ib])) * n;
+    s.force[ia] += f;
+    s.force[ib] -= f;
+    s.torque[ia] += m + cross(xc - s.position[ia], f);
+    s.torque[ib] += -m - cross(xc - s.position[ib], f);
+  }
+  if (s.bodies.count() > 0 && s.bonds.count() > 0) body_force_sum(model.gravity, s);
   s.forces_ready = true;
 }
 
+// Lone spheres go through kick_drift and kick alone; the spheres of rigid bodies are kicked
+// there too (harmlessly: one multiply-add) and then overwritten from their body's pose, so
+// that the lone-sphere loops stay free of branches.
 void step(const Model& model, State& s) {
   if (!s.forces_ready) compute_forces(model, s);
   kick_drift(model, s);
+  if (s.bodies.count() > 0) body_kick_drift(model.dt, s);
   if (neighbour_list_stale(s)) build_neighbours(model, s);
-  pair_stage(model, s);
-  wall_stage(model, s);
+  force_stages(model, s);
   kick(model, s);
+  if (s.bodies.count() > 0) body_kick(model.dt, s);
   s.time += model.dt;
   ++s.step;
 }
@@ -450,21 +505,34 @@ void run_steps(const Model& model, State& state, std::int64_t steps) {
   for (std::int64_t k = 0; k < steps; ++k) step(model, state);
 }
 
+// Body spheres carry their body's mass (for the contact law): the energies count each body
+// once, through its own centre of mass and angular momentum, and skip its spheres. Spheres
+// held fixed (inverse mass 0) carry no energy.
+namespace {
+bool lone(const State& s, std::size_t i) { return s.sphere_body.size() != s.sphere_count() || s.sphere_body[i] < 0; }
+}  // namespace
+
 double translational_kinetic_energy(const State& s) {
   double e = 0.0;
-  for (std::size_t i = 0; i < s.sphere_count(); ++i) e += 0.5 * s.mass[i] * norm2(s.velocity[i]);
+  for (std::size_t i = 0; i < s.sphere_count(); ++i)
+    if (lone(s, i)) e += 0.5 * s.mass[i] * norm2(s.velocity[i]);
+  for (std::size_t b = 0; b < s.bodies.count(); ++b) e += 0.5 * s.bodies.mass[b] * norm2(s.bodies.velocity[b]);
   return e;
 }
 
 double rotational_kinetic_energy(const State& s) {
   double e = 0.0;
-  for (std::size_t i = 0; i < s.sphere_count(); ++i) e += 0.5 * norm2(s.omega[i]) / s.inv_inertia[i];
+  for (std::size_t i = 0; i < s.sphere_count(); ++i)
+    if (lone(s, i) && s.inv_inertia[i] > 0.0) e += 0.5 * norm2(s.omega[i]) / s.inv_inertia[i];
+  for (std::size_t b = 0; b < s.bodies.count(); ++b) e += 0.5 * dot(s.bodies.omega[b], s.bodies.angular_momentum[b]);
   return e;
 }
 
 double gravitational_potential_energy(const Model& model, const State& s) {
   double e = 0.0;
-  for (std::size_t i = 0; i < s.sphere_count(); ++i) e -= s.mass[i] * dot(model.gravity, s.position[i]);
+  for (std::size_t i = 0; i < s.sphere_count(); ++i)
+    if (lone(s, i)) e -= s.mass[i] * dot(model.gravity, s.position[i]);
+  for (std::size_t b = 0; b < s.bodies.count(); ++b) e -= s.bodies.mass[b] * dot(model.gravity, s.bodies.position[b]);
   return e;
 }
 
@@ -497,6 +565,21 @@ std::uint64_t state_hash(const State& s) {
     mix(&s.position[i], sizeof(Vec3));
     mix(&s.velocity[i], sizeof(Vec3));
     mix(&s.omega[i], sizeof(Vec3));
+  }
+  const BodyState& b = s.bodies;
+  if (b.count() > 0) {
+    mix(b.position.data(), b.count() * sizeof(Vec3));
+    mix(b.velocity.data(), b.count() * sizeof(Vec3));
+    mix(b.orientation.data(), b.count() * sizeof(Quat));
+    mix(b.angular_momentum.data(), b.count() * sizeof(Vec3));
+  }
+  const BondState& bd = s.bonds;
+  if (bd.count() > 0) {
+    mix(bd.force_n.data(), bd.count() * sizeof(double));
+    mix(bd.force_t.data(), bd.count() * sizeof(Vec3));
+    mix(bd.moment_n.data(), bd.count() * sizeof(double));
+    mix(bd.moment_t.data(), bd.count() * sizeof(Vec3));
+    mix(bd.broken.data(), bd.count());
   }
   mix(&s.time, sizeof(double));
   return h;

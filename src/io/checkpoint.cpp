@@ -1,0 +1,219 @@
+#include "io/checkpoint.hpp"
+
+#include <bit>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace wheatdem::io {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "checkpoints assume a little-endian host");
+// Records are written as their bytes, so none may hold padding (whose bytes are unspecified
+// and would make equal states write different files).
+static_assert(sizeof(BondBreak) == 96 && sizeof(WallContact) == 80 && sizeof(ContactHistory) == 48 &&
+              sizeof(State::AppliedLoad) == 56 && sizeof(StepStatus) == 24 && sizeof(Quat) == 32,
+              "a checkpointed record gained padding or a field: update the format");
+constexpr char kMagic[17] = "wheatdem-ckpt-01";
+
+// Every field of the State that a resumed run needs, in file order. `A` is a writer or a
+// reader; one list serves both so that they cannot disagree.
+template <class A, class S>
+void state_fields(A& a, S& s) {
+  a.vec("position", s.position);
+  a.vec("velocity", s.velocity);
+  a.vec("omega", s.omega);
+  a.vec("force", s.force);
+  a.vec("torque", s.torque);
+  a.vec("radius", s.radius);
+  a.vec("mass", s.mass);
+  a.vec("inv_mass", s.inv_mass);
+  a.vec("inv_inertia", s.inv_inertia);
+  a.vec("material", s.material);
+  a.vec("sphere_id", s.sphere_id);
+  a.vec("sphere_body", s.sphere_body);
+  a.vec("slot_of_id", s.slot_of_id);
+  a.vec("group_of_id", s.group_of_id);
+  a.vec("wall_contacts", s.wall_contacts);
+  a.vec("wall_count", s.wall_count);
+  a.vec("triangle_candidates.row_start", s.triangle_candidates.row_start);
+  a.vec("triangle_candidates.mesh", s.triangle_candidates.mesh);
+  a.vec("triangle_candidates.triangle", s.triangle_candidates.triangle);
+  a.vec("neighbours.row_start", s.neighbours.row_start);
+  a.vec("neighbours.partner", s.neighbours.partner);
+  a.vec("neighbours.history", s.neighbours.history);
+  a.vec("neighbours.touching", s.neighbours.touching);
+  a.vec("neighbours.overlap_offset", s.neighbours.overlap_offset);
+  a.vec("neighbours.build_position", s.neighbours.build_position);
+  a.pod("neighbours.skin", s.neighbours.skin);
+  a.pod("neighbours.builds", s.neighbours.builds);
+  a.vec("loads", s.loads);
+  a.vec("bodies.position", s.bodies.position);
+  a.vec("bodies.velocity", s.bodies.velocity);
+  a.vec("bodies.orientation", s.bodies.orientation);
+  a.vec("bodies.angular_momentum", s.bodies.angular_momentum);
+  a.vec("bodies.omega", s.bodies.omega);
+  a.vec("bodies.force", s.bodies.force);
+  a.vec("bodies.torque", s.bodies.torque);
+  a.vec("bodies.mass", s.bodies.mass);
+  a.vec("bodies.inv_mass", s.bodies.inv_mass);
+  a.vec("bodies.inv_inertia", s.bodies.inv_inertia);
+  a.vec("bodies.template_index", s.bodies.template_index);
+  a.vec("bodies.group", s.bodies.group);
+  a.vec("bodies.sphere_start", s.bodies.sphere_start);
+  a.vec("bodies.sphere_id", s.bodies.sphere_id);
+  a.vec("bodies.sphere_offset", s.bodies.sphere_offset);
+  a.vec("bonds.sphere_a", s.bonds.sphere_a);
+  a.vec("bonds.sphere_b", s.bonds.sphere_b);
+  a.vec("bonds.type", s.bonds.type);
+  a.vec("bonds.force_n", s.bonds.force_n);
+  a.vec("bonds.force_t", s.bonds.force_t);
+  a.vec("bonds.moment_n", s.bonds.moment_n);
+  a.vec("bonds.moment_t", s.bonds.moment_t);
+  a.vec("bonds.axis", s.bonds.axis);
+  a.vec("bonds.utilisation", s.bonds.utilisation);
+  a.vec("bonds.broken", s.bonds.broken);
+  a.vec("bonds.born_overlap", s.bonds.born_overlap);
+  a.vec("bonds.relaxing", s.bonds.relaxing);
+  a.vec("bonds.log", s.bonds.log);
+  a.pod("bonds.broken_count", s.bonds.broken_count);
+  a.pod("next_sphere_id", s.next_sphere_id);
+  a.pod("time", s.time);
+  a.pod("step", s.step);
+  a.pod("forces_ready", s.forces_ready);
+  a.pod("status", s.status);
+}
+
+class Writer {
+ public:
+  explicit Writer(const std::filesystem::path& file) : file_(file) {}
+  template <class T>
+  void vec(const char* name, const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    header(name, sizeof(T), v.size());
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+  template <class T>
+  void pod(const char* name, const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    header(name, sizeof(T), 1);
+    bytes(&v, sizeof(T));
+  }
+  std::string out;
+
+ private:
+  void header(const char* name, std::uint64_t elem, std::uint64_t count) {
+    const std::uint32_t len = static_cast<std::uint32_t>(std::strlen(name));
+    bytes(&len, sizeof len);
+    bytes(name, len);
+    bytes(&elem, sizeof elem);
+    bytes(&count, sizeof count);
+  }
+  void bytes(const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); }
+  std::filesystem::path file_;
+};
+
+class Reader {
+ public:
+  Reader(const std::filesystem::path& file, std::string data) : file_(file), data_(std::move(data)) {}
+  template <class T>
+  void vec(const char* name, std::vector<T>& v) {
+    const std::uint64_t count = header(name, sizeof(T));
+    if (count > (data_.size() - at_) / sizeof(T)) fail(name, "is cut short");
+    v.resize(static_cast<std::size_t>(count));
+    take(v.data(), v.size() * sizeof(T), name);
+  }
+  template <class T>
+  void pod(const char* name, T& v) {
+    if (header(name, sizeof(T)) != 1) fail(name, "should hold one value");
+    take(&v, sizeof(T), name);
+  }
+  void skip_magic() {
+    if (data_.size() < 16 || std::memcmp(data_.data(), kMagic, 16) != 0)
+      throw std::runtime_error(file_.string() + ": not a wheatdem checkpoint (or one of another version)");
+    at_ = 16;
+  }
+  bool at_end() const { return at_ == data_.size(); }
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw std::runtime_error(file_.string() + ": checkpoint field '" + field + "' " + why);
+  }
+
+ private:
+  std::uint64_t header(const char* name, std::uint64_t elem) {
+    std::uint32_t len = 0;
+    take(&len, sizeof len, name);
+    if (len > 256 || data_.size() - at_ < len) fail(name, "is missing (file cut short)");
+    const std::string got(data_.data() + at_, len);
+    at_ += len;
+    if (got != name) fail(name, "expected, found '" + got + "' (a checkpoint of another build)");
+    std::uint64_t size = 0, count = 0;
+    take(&size, sizeof size, name);
+    take(&count, sizeof count, name);
+    if (size != elem) fail(name, "has elements of " + std::to_string(size) + " bytes, this build " + std::to_string(elem));
+    return count;
+  }
+  void take(void* p, std::size_t n, const char* name) {
+    if (data_.size() - at_ < n) fail(name, "is cut short");
+    std::memcpy(p, data_.data() + at_, n);
+    at_ += n;
+  }
+  std::filesystem::path file_;
+  std::string data_;
+  std::size_t at_ = 0;
+};
+
+}  // namespace
+
+void write_checkpoint(const std::filesystem::path& file, const State& state) {
+  Writer w(file);
+  w.out.append(kMagic, 16);
+  state_fields(w, state);
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.string().c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write checkpoint " + file.string() + ": cannot open " + tmp.string());
+  const bool ok = std::fwrite(w.out.data(), 1, w.out.size(), f) == w.out.size();
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write checkpoint " + file.string() + ": write failed");
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw std::runtime_error("cannot write checkpoint " + file.string() + ": " + ec.message());
+}
+
+State read_checkpoint(const std::filesystem::path& file, const Model& model) {
+  std::FILE* f = std::fopen(file.string().c_str(), "rb");
+  if (!f) throw std::runtime_error(file.string() + ": cannot open checkpoint");
+  std::string data;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, n);
+  std::fclose(f);
+  Reader r(file, std::move(data));
+  r.skip_magic();
+  State s;
+  state_fields(r, s);
+  if (!r.at_end()) r.fail("(end)", "is followed by unread bytes");
+
+  // Consistency with the State's own invariants and with the model it is resumed under.
+  const std::size_t ns = s.position.size();
+  auto need = [&](bool ok, const char* field, const std::string& why) {
+    if (!ok) r.fail(field, why);
+  };
+  need(s.velocity.size() == ns && s.omega.size() == ns && s.radius.size() == ns && s.mass.size() == ns &&
+           s.inv_mass.size() == ns && s.inv_inertia.size() == ns && s.material.size() == ns &&
+           s.sphere_id.size() == ns && s.sphere_body.size() == ns,
+       "sphere arrays", "disagree in length");
+  for (const std::int32_t m : s.material)
+    need(m >= 0 && m < model.material_count(), "material", "names a material the model does not have");
+  for (const std::int32_t t : s.bodies.template_index)
+    need(t >= 0 && t < static_cast<int>(model.body_templates.size()), "bodies.template_index",
+         "names a body template the model does not have");
+  for (const std::int32_t t : s.bonds.type)
+    need(t >= 0 && t < static_cast<int>(model.bond_types.size()), "bonds.type", "names a bond type the model does not have");
+  need(s.slot_of_id.size() == static_cast<std::size_t>(s.next_sphere_id), "slot_of_id", "does not cover every sphere id");
+  return s;
+}
+
+}  // namespace wheatdem::io

@@ -1,0 +1,58 @@
+// Scenario files (TOML): parse, apply command-line overrides, validate, and compile into the
+// engine's immutable Model and its initial State. Every key is documented, with unit and
+// default, in docs/scenario-reference.md.
+//
+// Errors: every bad input throws ScenarioError naming the file, the line and column of the
+// offending value (from toml++'s source regions) and the dotted key; an override's error names
+// "--set 'KEY=VALUE'" instead of a file line. Nothing here exits or prints.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/model.hpp"
+#include "engine/state.hpp"
+#include "engine/timestep.hpp"
+#include "io/builtin_scenarios.hpp"
+#include "io/stl.hpp"  // ScenarioError, read_stl, write_stl_ascii
+
+namespace wheatdem::io {
+
+struct OutputSettings {
+  double interval = 0.01;  // s between VTK frames and CSV rows
+  bool vtk = true;         // write VTK frames (and the .pvd index)
+};
+
+struct Scenario {
+  std::string name;       // simulation.name (default: the file's stem, or the built-in's name)
+  std::string source;     // file path, or "<built-in NAME>"
+  Model model;            // compiled and validated: pair table full, dt set
+  State state;            // initial spheres, added with add_sphere()
+  double duration = 0.0;  // s, simulated time to run
+  OutputSettings output;
+  TimeStepEstimate dt_estimate;                          // estimate_time_step(model, state, impact speed)
+  double time_step_fraction = kDefaultTimeStepFraction;  // fraction of dt_estimate.limit used when dt not given
+  bool time_step_given = false;  // true if simulation.time_step was set (then model.dt is that value)
+  int threads = 0;               // OpenMP threads; 0 = OpenMP's default
+  std::uint64_t seed = 1;        // simulation.seed; also the base of the sphere groups' default seeds
+  // Things worth telling the user that are not errors (degenerate STL triangles dropped, a time
+  // step forced above the estimate). The driver prints them.
+  std::vector<std::string> warnings;
+};
+
+// Parses the file, applies `overrides` ("dotted.key=toml_value", e.g. "simulation.duration=0.1",
+// "material.0.density=2500", "spheres.0.count=100"; array entries are addressed by their
+// 0-based index), validates and compiles. Relative mesh paths are resolved against the file's
+// folder. Throws ScenarioError on any bad input.
+Scenario load_scenario_file(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// The same from text; `source_name` is what error messages call the text (a path, or
+// "<built-in pour>"), `base_dir` the folder relative mesh paths are resolved against.
+Scenario load_scenario_string(std::string_view toml_text, const std::string& source_name,
+                              const std::vector<std::string>& overrides = {},
+                              const std::filesystem::path& base_dir = ".");
+
+}  // namespace wheatdem::io

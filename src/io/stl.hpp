@@ -1,0 +1,54 @@
+// STL geometry files, read into the engine's TriangleMesh (SI units: the file's numbers are
+// taken as metres before `scale`), and written back as ASCII.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/model.hpp"
+#include "math/vec3.hpp"
+
+namespace wheatdem::io {
+
+// A bad input found while loading a scenario or one of the files it names. The message is
+// already formatted for the user:
+//   "FILE:LINE:COL: key 'a.b': what was expected, what was found"
+// or, where there is no line to point at (a whole STL file, a command-line override),
+//   "FILE: ...", with line = column = 0 and FILE e.g. "--set 'simulation.duration=-1'".
+// It lives in this header, the lowest of the io layer, because the STL reader throws it too;
+// io/scenario.hpp includes this file.
+struct ScenarioError : std::runtime_error {
+  std::string file;  // scenario path, "<built-in NAME>", an STL path, or "--set 'KEY=VALUE'"
+  int line = 0;      // 1-based; 0 when no line applies
+  int column = 0;    // 1-based; 0 when no line applies
+  std::string key;   // dotted key, e.g. "material.0.density"; empty when none applies
+  ScenarioError(std::string file, int line, int column, std::string key, const std::string& what);
+};
+
+// Reads a binary or ASCII STL. The format is decided by content, not by the first word: a
+// binary file whose 80-byte header happens to start with "solid" is still binary when its size
+// is exactly 84 + 50 n for the triangle count n it declares. Vertices are transformed as
+//   v' = Rz(rz) Ry(ry) Rx(rx) (scale v) + translate
+// i.e. scaled, then rotated about x, then y, then z (degrees, right-handed, fixed axes), then
+// translated (m). Bit-identical vertices are merged; triangles of (near) zero area are dropped
+// and counted in *dropped_degenerate. Throws ScenarioError (line 0, file = the STL path) for a
+// missing, empty, truncated or corrupt file, or one with no usable triangle.
+TriangleMesh read_stl(const std::filesystem::path& file, double scale = 1.0, const Vec3& rotate_deg = {},
+                      const Vec3& translate = {}, int* dropped_degenerate = nullptr);
+
+// Builds a mesh from explicit vertices (file units) and vertex-index triangles exactly as
+// read_stl does from a file: same transform, vertex merging and degenerate-triangle dropping.
+// For meshes written inline in a scenario. Indices must be valid (std::out_of_range otherwise).
+TriangleMesh make_mesh(const std::vector<Vec3>& vertices, const std::vector<std::array<std::int32_t, 3>>& triangles,
+                       double scale = 1.0, const Vec3& rotate_deg = {}, const Vec3& translate = {},
+                       int* dropped_degenerate = nullptr);
+
+// Writes the mesh as ASCII STL with shortest round-trip decimal numbers, so that read_stl gives
+// back the same vertices bit for bit. Throws ScenarioError if the file cannot be written.
+void write_stl_ascii(const std::filesystem::path& file, const TriangleMesh& mesh);
+
+}  // namespace wheatdem::io

@@ -1,0 +1,217 @@
+// The wheatdem program as a user meets it: every scenario the CLI can run has a test here that
+// asserts something about its result, and bad input gets exit code 2 with a message naming
+// file, line and key, leaving an earlier results folder untouched.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CliRun wheatdem(const std::string& args, const fs::path& cwd) {
+  const std::string cmd = "cd '" + cwd.string() + "' && '" WHEATDEM_BINARY "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void spit(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// Reads a number that follows "key": in a JSON text (enough for the flat keys we check).
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return -1e300;
+  return std::stod(json.substr(json.find(':', at) + 1));
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("wheatdem_cli_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path dir;
+};
+
+// Two spheres fall onto a floor; tiny so that the test is quick.
+const char* kValid = R"(
+[simulation]
+name = "tiny"
+duration = 0.05
+[output]
+interval = 0.01
+[[material]]
+name = "grain"
+density = 1300.0
+youngs_modulus = 1.7e8
+poisson_ratio = 0.4
+[pair_default]
+friction = 0.5
+rolling_friction = 0.0
+restitution = 0.5
+[[plane]]
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[spheres]]
+kind = "list"
+material = "grain"
+radius = 0.002
+positions = [[0.0, 0.0, 0.0025], [0.01, 0.0, 0.0025]]
+)";
+
+}  // namespace
+
+TEST_F(Cli, RunWritesResults) {
+  spit(dir / "tiny.toml", kValid);
+  const CliRun r = wheatdem("run tiny.toml --out res --quiet", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = slurp(dir / "res" / "summary.json");
+  EXPECT_EQ(json_number(summary, "spheres"), 2);
+  EXPECT_GT(json_number(summary, "steps"), 100);
+  EXPECT_NE(summary.find("\"status\": \"ok\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "res" / "frames.pvd"));
+  EXPECT_TRUE(fs::exists(dir / "res" / "timeseries.csv"));
+  EXPECT_FALSE(fs::exists(dir / "res.partial"));
+  // Both spheres rest on the floor (they start 0.5 mm above it): the final energy is tiny.
+  EXPECT_LT(json_number(summary, "kinetic_energy_J"), 1e-9);
+  EXPECT_NE(r.output.find("Rayleigh"), std::string::npos) << "the binding time-step bound is printed";
+}
+
+TEST_F(Cli, OverrideChangesTheRun) {
+  spit(dir / "tiny.toml", kValid);
+  const CliRun r = wheatdem("run tiny.toml --out res --quiet --set simulation.duration=0.01", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NEAR(json_number(slurp(dir / "res" / "summary.json"), "simulated_time_s"), 0.01, 1e-5);
+}
+
+// Each bad input: exit 2, a message with file:line and the key, and the earlier results intact.
+TEST_F(Cli, BadInputLeavesEarlierResultsUntouched) {
+  spit(dir / "tiny.toml", kValid);
+  ASSERT_EQ(wheatdem("run tiny.toml --out res --quiet", dir).exit_code, 0);
+  const std::string before = slurp(dir / "res" / "summary.json");
+  const auto before_time = fs::last_write_time(dir / "res" / "summary.json");
+
+  struct Case {
+    const char* what;
+    std::string text;
+    std::string expect;  // substring of the message
+  };
+  const std::string v = kValid;
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = v;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  const Case cases[] = {
+      {"malformed TOML", replace("duration = 0.05", "duration = = 0.05"), "bad.toml:4"},
+      {"unknown key", replace("density = 1300.0", "densty = 1300.0"), "did you mean 'density'"},
+      {"missing STL", v + "[[mesh]]\nname = \"m\"\nfile = \"nowhere.stl\"\nmaterial = \"grain\"\n", "nowhere.stl"},
+      {"negative radius", replace("radius = 0.002", "radius = -0.002"), "spheres.0.radius"},
+      {"negative modulus", replace("youngs_modulus = 1.7e8", "youngs_modulus = -1.7e8"), "youngs_modulus"},
+      {"restitution above 1", replace("restitution = 0.5", "restitution = 1.5"), "restitution"},
+      {"restitution zero", replace("restitution = 0.5", "restitution = 0.0"), "restitution"},
+      {"time step above estimate", replace("duration = 0.05", "duration = 0.05\ntime_step = 1e-3"), "time_step"},
+      {"overlapping spheres", replace("[0.01, 0.0, 0.0025]", "[0.001, 0.0, 0.0025]"), "overlap"},
+  };
+  for (const Case& c : cases) {
+    spit(dir / "bad.toml", c.text);
+    const CliRun r = wheatdem("run bad.toml --out res --quiet", dir);
+    EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find("bad.toml:"), std::string::npos) << c.what << " names file and line: " << r.output;
+    EXPECT_EQ(slurp(dir / "res" / "summary.json"), before) << c.what;
+    EXPECT_EQ(fs::last_write_time(dir / "res" / "summary.json"), before_time) << c.what;
+    EXPECT_FALSE(fs::exists(dir / "res.partial")) << c.what;
+  }
+  const CliRun missing = wheatdem("run no_such_file.toml --out res --quiet", dir);
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("no_such_file.toml"), std::string::npos);
+  const CliRun bad_set = wheatdem("run tiny.toml --out res --quiet --set simulation.durtion=1", dir);
+  EXPECT_EQ(bad_set.exit_code, 2) << bad_set.output;
+  EXPECT_NE(bad_set.output.find("did you mean 'duration'"), std::string::npos) << bad_set.output;
+  EXPECT_EQ(slurp(dir / "res" / "summary.json"), before);
+}
+
+TEST_F(Cli, ForcedTimeStepIsAccepted) {
+  spit(dir / "tiny.toml", kValid);
+  const CliRun r = wheatdem(
+      "run tiny.toml --out res --quiet --set simulation.time_step=3e-5 --set simulation.force_time_step=true "
+      "--set simulation.duration=0.002",
+      dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// The built-in scenarios, shortened: each runs and its result says something physical.
+TEST_F(Cli, BuiltinPourFills) {
+  const CliRun r = wheatdem("run pour --out res --quiet --set simulation.duration=0.03", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = slurp(dir / "res" / "summary.json");
+  EXPECT_GT(json_number(summary, "spheres"), 3000);
+  // After 30 ms of free fall the spheres have gained kinetic energy and none has been lost.
+  EXPECT_GT(json_number(summary, "kinetic_energy_J"), 0.0);
+  EXPECT_GE(json_number(summary, "frames"), 3);
+}
+
+TEST_F(Cli, BuiltinMeshDropRollsOffThePlate) {
+  const CliRun r = wheatdem("run mesh_drop --out res --quiet", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = slurp(dir / "res" / "summary.json");
+  EXPECT_EQ(json_number(summary, "spheres"), 5);
+  // The five spheres land on the plate tilted 15 degrees, roll off it and end on the floor at
+  // z = -0.04 m: their potential energy is then sum m g (r - 0.04) (the reference is z = 0).
+  const double radii[] = {0.002, 0.002, 0.0025, 0.003, 0.002};
+  double pe = 0.0;
+  for (double rad : radii) pe += 1300.0 * 4.0 / 3.0 * 3.14159265358979 * rad * rad * rad * 9.81 * (rad - 0.04);
+  EXPECT_NEAR(json_number(summary, "potential_energy_J"), pe, 0.01 * std::fabs(pe)) << summary;
+}
+
+TEST_F(Cli, DefaultJobIsListed) {
+  const CliRun r = wheatdem("scenarios", dir);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("pour"), std::string::npos);
+}
+
+TEST_F(Cli, BenchPrintsSphereStepsPerSecond) {
+  // A 2 x 2 x 2 block of resting spheres is enough to exercise the bench path quickly.
+  std::ofstream f(dir / "start.txt");
+  for (int k = 0; k < 8; ++k)
+    f << 0.01 + 0.004 * (k & 1) << ' ' << 0.01 + 0.004 * ((k >> 1) & 1) << ' ' << 0.0015 + 0.0032 * (k >> 2)
+      << " 0.0015\n";
+  f.close();
+  const CliRun r = wheatdem("bench settle --from start.txt --warm 10 --steps 50 --threads 1", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto at = r.output.rfind("sphere_steps_per_s=");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_GT(std::stod(r.output.substr(at + 19)), 0.0);
+  EXPECT_EQ(wheatdem("bench nosuch", dir).exit_code, 2);
+}

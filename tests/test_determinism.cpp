@@ -1,0 +1,60 @@
+// Determinism is a contract (STYLE): the same scenario run twice gives bit-identical states,
+// whatever the neighbour-list rebuilds and spatial re-orderings did in between. The problem is
+// large enough (3,000 spheres, above the threading threshold) for the pair stage to run on every
+// thread with cross-thread pairs deferred, and it has a mesh so that the wall stage's history
+// matching is exercised too.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "engine/parallel.hpp"
+#include "engine/step.hpp"
+
+using namespace wheatdem;
+
+namespace {
+
+void build(Model& m, State& s) {
+  m.materials = {{"grain", 1300.0, 1.7e8, 0.4}, {"steel", 7800.0, 2.1e11, 0.3}};
+  set_pair_table(m, std::vector<PairProperties>(4, PairProperties{0.5, 0.02, 0.5}));
+  m.contact.rolling = RollingModel::kEpsd2;
+  m.dt = 5e-6;
+  m.planes = {{"floor", {0, 0, 0}, {0, 0, 1}, 1}, {"x0", {0, 0, 0}, {1, 0, 0}, 1}, {"x1", {0.06, 0, 0}, {-1, 0, 0}, 1}};
+  // A mesh wall (two triangles) that the block leans on at y = 23 mm.
+  TriangleMesh wall;
+  wall.name = "wall";
+  wall.material = 1;
+  wall.vertices = {{-0.01, 0.023, -0.01}, {0.07, 0.023, -0.01}, {0.07, 0.023, 0.1}, {-0.01, 0.023, 0.1}};
+  wall.triangles = {{0, 1, 2}, {0, 2, 3}};
+  m.meshes.push_back(wall);
+  std::mt19937_64 rng(7);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  // A dense block on the floor, against the x walls and the mesh, its spheres overlapping by
+  // 1 um and stirred by random velocities of up to 0.1 m/s, so that contacts press, slide,
+  // open and close from the first steps.
+  for (int k = 0; k < 3000; ++k) {
+    const int ix = k % 15, iy = (k / 15) % 20, iz = k / 300;
+    add_sphere(s, 1300.0, 0, 1.5e-3, {0.0015 + ix * 0.002999, -0.035 + iy * 0.002999 - 0.00048, 0.0015 + iz * 0.002999},
+               {0.2 * (u() - 0.5), 0.2 * (u() - 0.5), 0.2 * (u() - 0.5)}, {100 * (u() - 0.5), 100 * (u() - 0.5), 0});
+  }
+}
+
+std::uint64_t run_once(int steps) {
+  Model m;
+  State s;
+  build(m, s);
+  run_steps(m, s, steps);
+  EXPECT_GT(s.neighbours.builds, 2) << "the run should rebuild (and re-order) several times";
+  EXPECT_GT(sphere_contact_count(s), 1000);
+  EXPECT_GT(wall_contact_count(s), 10);
+  return state_hash(s);
+}
+
+}  // namespace
+
+TEST(Determinism, SameScenarioTwiceIsBitIdentical) {
+  static_assert(kParallelMinSpheres < 3000, "the test must exercise the threaded path");
+  const std::uint64_t a = run_once(2000);
+  const std::uint64_t b = run_once(2000);
+  EXPECT_EQ(a, b);
+}
