@@ -391,6 +391,23 @@ void build_neighbours(const Model& model, State& state) {
     }
   }
 
+  // 5. Spheres that may touch a wall before the next build: a plane within radius + skin (a
+  //    sphere that reaches a plane later was within r + skin/2 of it now), or a triangle
+  //    candidate. The wall stage visits only these; the others hold no wall contact.
+  state.wall_active.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    bool near = !tc.mesh.empty() && tc.row_start[i] != tc.row_start[i + 1];
+    const double reach_i = r[i] + skin;
+    for (const Plane& p : model.planes) {
+      const double d = dot(x[i] - p.point, p.normal);
+      near |= d < reach_i && d > -reach_i;
+    }
+    if (near)
+      state.wall_active.push_back(static_cast<std::int32_t>(i));
+    else
+      state.wall_count[i] = 0;
+  }
+
   nl.build_position = state.position;
   ++nl.builds;
 }

@@ -111,6 +111,7 @@ struct State {
   std::vector<WallContact> wall_contacts;    // (n x kMaxWallContacts)
   std::vector<std::uint8_t> wall_count;      // (n)
   TriangleCandidates triangle_candidates;
+  std::vector<std::int32_t> wall_active;     // slots that may touch a wall before the next build
   std::vector<TriangleGrid> mesh_grids;      // one per Model::meshes entry
 
   NeighbourList neighbours;

@@ -341,27 +341,11 @@ void wall_stage(const Model& model, State& s) {
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
-  Vec3 plane_point[64], plane_normal[64];
-  const int nquick = std::min(nplane, 64);
-  for (int p = 0; p < nquick; ++p) {
-    plane_point[p] = model.planes[static_cast<std::size_t>(p)].point;
-    plane_normal[p] = model.planes[static_cast<std::size_t>(p)].normal;
-  }
-
+  const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
 #pragma omp parallel for schedule(static) reduction(+ : overflow) if (n > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t a = 0; a < nactive; ++a) {
+    const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
     Vec3 f{}, t{};
-    // Fast exit for the many spheres that touch no wall and held no wall contact last step.
-    if (s.wall_count[i] == 0 && !(have_candidates && tc.row_start[i] != tc.row_start[i + 1])) {
-      const Vec3 xi = s.position[i];
-      const double ri = s.radius[i];
-      bool near = false;
-      for (int p = 0; p < nquick; ++p) {
-        const double d = dot(xi - plane_point[p], plane_normal[p]);
-        near |= (d < ri) & (d > -ri);
-      }
-      if (!near && nquick == nplane) continue;
-    }
     if (have_walls) {
       WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
       WallSweep sweep{model, s, static_cast<std::size_t>(i), slots, s.wall_count[i], dt, options};
