@@ -42,8 +42,10 @@ struct NeighbourList {
   std::int64_t builds = 0;              // how many times the list was rebuilt
 };
 
-// Up to kMaxWallContacts contacts a sphere can hold with planes and mesh triangles at once.
-inline constexpr int kMaxWallContacts = 6;
+// Up to kMaxWallContacts contacts a sphere can hold with planes and mesh triangles at once
+// (a sphere in the corner of a box holds three); more are dropped and counted in
+// StepStatus::wall_slots_overflow. Kept small: these slots are read for every sphere near a wall.
+inline constexpr int kMaxWallContacts = 4;
 
 struct WallContact {
   std::int32_t wall = -1;      // plane index, or planes.size() + mesh index

@@ -306,11 +306,11 @@ struct WallSweep {
           match = o;
           break;
         }
-    WallContact& wc = *new (&fresh[nfresh++]) WallContact;
+    WallContact& wc = fresh[nfresh++];  // trivially copyable: assign every field, no zero-fill
     wc.wall = c.wall;
     wc.triangle = c.triangle;
     wc.normal = c.normal;
-    if (match >= 0) wc.history = old[match].history;
+    wc.history = match >= 0 ? old[match].history : ContactHistory{};
 
     const Vec3 wi = s.omega[i];
     ContactKinematics kin;
