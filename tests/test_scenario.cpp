@@ -545,8 +545,8 @@ TEST(ScenarioOverrides, BadOverridesNameTheOverride) {
   check("simulation.duration", "", "expected KEY=VALUE");
   check("duration=1", "duration",
         "unknown key 'duration' in the scenario's top level; allowed keys: 'simulation', "
-        "'output', 'contact', 'material', 'pair_default', 'pair', 'plane', 'mesh', 'spheres' "
-        "('duration' is a key of [simulation])");
+        "'output', 'contact', 'material', 'pair_default', 'pair', 'plane', 'mesh', 'spheres', "
+        "'body_template', 'bodies', 'bond_type', 'bonds' ('duration' is a key of [simulation])");
   check("spheres.1.time_step=1", "spheres.1.time_step", "unknown key 'time_step' in [[spheres]] #1");
 }
 

@@ -44,9 +44,52 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+namespace {
+
+// chains and grains (issue 3): a start state built in code, a few untimed steps, then the
+// timed window at the peers' step. Their defaults are the issue's counts (100 + 1,000), unless
+// --warm or --steps say otherwise.
+BenchResult run_built(const BenchOptions& o, const Model& model, State s) {
+  BenchResult r;
+  r.threads = omp_get_max_threads();
+  const bool defaults = o.warm_steps == BenchOptions{}.warm_steps && o.timed_steps == BenchOptions{}.timed_steps;
+  const std::int64_t warm = defaults ? 100 : o.warm_steps;
+  const std::int64_t timed = defaults ? 1000 : o.timed_steps;
+  fmt::print("{}: {} spheres, {} bodies, {} bonds; {} untimed + {} timed steps at dt = {} s\n", o.problem,
+             s.sphere_count(), s.bodies.count(), s.bonds.count(), warm, timed, model.dt);
+  std::fflush(stdout);
+  run_steps(model, s, warm);
+  const std::int64_t builds0 = s.neighbours.builds;
+  const auto t0 = std::chrono::steady_clock::now();
+  run_steps(model, s, timed);
+  r.wall_seconds = seconds_since(t0);
+  r.spheres = static_cast<std::int64_t>(s.sphere_count());
+  r.timed_steps = timed;
+  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(timed) / r.wall_seconds;
+  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
+  r.neighbour_builds = s.neighbours.builds - builds0;
+  fmt::print("{}: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} bonds_broken={} "
+             "ke={:.3e} J\n",
+             o.problem, r.threads, timed, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
+             r.neighbour_builds, s.bonds.broken_count, translational_kinetic_energy(s));
+  fmt::print("sphere_steps_per_s={:.6g}\n", r.sphere_steps_per_s);
+  return r;
+}
+
+}  // namespace
+
 BenchResult run_bench(const BenchOptions& o) {
-  if (o.problem != "settle") throw std::invalid_argument(fmt::format("unknown benchmark '{}' (known: settle)", o.problem));
+  if (o.problem != "settle" && o.problem != "chains" && o.problem != "grains")
+    throw std::invalid_argument(fmt::format("unknown benchmark '{}' (known: settle, chains, grains)", o.problem));
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  if (o.problem == "chains") {
+    const Model model = chains_model(2e-6);
+    return run_built(o, model, chains_state(model));
+  }
+  if (o.problem == "grains") {
+    const Model model = grains_model(2e-6);
+    return run_built(o, model, grains_bed(model));
+  }
   BenchResult r;
   r.threads = omp_get_max_threads();
   const double dt = 2e-6;  // s, the peers' step

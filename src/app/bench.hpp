@@ -9,7 +9,7 @@
 namespace wheatdem::app {
 
 struct BenchOptions {
-  std::string problem = "settle";  // settle
+  std::string problem = "settle";  // settle, chains, grains
   int threads = 0;                 // 0 = OpenMP default
   std::string from_file;           // optional "x y z r" per line start state
   std::int64_t warm_steps = 1000;  // untimed steps before the timed window

@@ -16,4 +16,19 @@ Model settle_model(double dt);
 // first layer at z = 1.65 mm, with +-0.1 mm of jitter in x and y from a fixed seed.
 State settle_lattice();
 
+// The chains benchmark (issue 3): 100 straight chains of 200 bonded spheres (radius 1.5 mm,
+// touching, centre spacing 3 mm along x), a 10 x 10 bundle in y-z at 3.5 mm pitch just above
+// the floor z = 0, all moving down at 0.5 m/s. Material, contact law and skin as settle_model,
+// the floor only; one bond type: R_b = 1.5 mm, k_n = E/(2R), k_t = k_n/(2(1 + nu)),
+// sigma_c = tau_c = 1 MPa.
+Model chains_model(double dt);
+State chains_state(const Model& model);
+
+// A bed of 20,000 grain-like rigid bodies of nine spheres each (an ellipsoid 6.3 mm long and
+// 3 mm across, spheres overlapping along its axis), on a lattice in the box
+// 0 <= x <= 0.15 m, 0 <= y <= 0.14 m over the floor, a little jittered in orientation from a
+// fixed seed, settling under gravity. Material and contact law as settle_model.
+Model grains_model(double dt);
+State grains_bed(const Model& model);
+
 }  // namespace wheatdem::app

@@ -97,10 +97,16 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                           static_cast<double>(state.neighbours.builds)};
     csv.row(row);
     if (!sc.output.vtk) return;
-    const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame++);
+    const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame);
     io::write_spheres_vtp(staging / f, state);
     pvd.push_back({state.time, 0, f});
     for (std::size_t w = 0; w < wall_files.size(); ++w) pvd.push_back({state.time, static_cast<int>(w + 1), wall_files[w]});
+    if (state.bonds.count() > 0) {
+      const std::string fb = fmt::format("frames/bonds_{:05d}.vtp", frame);
+      io::write_bonds_vtp(staging / fb, model, state);
+      pvd.push_back({state.time, static_cast<int>(wall_files.size() + 1), fb});
+    }
+    ++frame;
   };
 
   compute_forces(model, state);
@@ -108,7 +114,18 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   const bool tty = isatty(fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
   auto last_progress = t0;
+  std::size_t next_formation = 0;
+  std::vector<io::BondFormation> formations = sc.bond_formations;
+  std::stable_sort(formations.begin(), formations.end(),
+                   [](const io::BondFormation& a, const io::BondFormation& b) { return a.time < b.time; });
   for (std::int64_t k = 1; k <= total_steps; ++k) {
+    // Bonds formed on a schedule: between steps, so that step() itself never changes shape.
+    while (next_formation < formations.size() && formations[next_formation].time <= state.time + 0.5 * model.dt) {
+      const io::BondFormation& f = formations[next_formation++];
+      const std::int64_t made = form_bonds(model, state, f.group_a, f.group_b, f.gap, f.type);
+      fmt::print("t = {:.6g} s: formed {} bonds of type '{}'\n", state.time, made,
+                 model.bond_types[static_cast<std::size_t>(f.type)].name);
+    }
     step(model, state);
     if (!state.status.ok()) {
       report.ok = false;
@@ -140,6 +157,20 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   csv.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
 
+  // Every bond break, in the order they happened (SPEC 1.3).
+  if (state.bonds.count() > 0) {
+    auto group_name = [&](int g) {
+      return g >= 0 && g < static_cast<int>(sc.group_names.size()) ? sc.group_names[static_cast<std::size_t>(g)]
+                                                                     : std::to_string(g);
+    };
+    std::string log = "time_s,x_m,y_m,z_m,bond,sphere_a,sphere_b,body_a,body_b,group_a,group_b,criterion,sigma_Pa,tau_Pa\n";
+    for (const BondBreak& e : state.bonds.log)
+      log += fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{},{},{},{},{},{:.10g},{:.10g}\n", e.time, e.position.x,
+                         e.position.y, e.position.z, e.bond, e.sphere_a, e.sphere_b, e.body_a, e.body_b,
+                         group_name(e.group_a), group_name(e.group_b), e.criterion == BreakCriterion::kTension ? "tension" : "shear", e.sigma, e.tau);
+    io::write_text_file_atomic(staging / "breaks.csv", log);
+  }
+
   io::Json summary = io::Json::object();
   summary["scenario"] = sc.name;
   summary["source"] = sc.source;
@@ -169,6 +200,17 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   fin["state_hash"] = fmt::format("{:016x}", state_hash(state));
   summary["final"] = std::move(fin);
   summary["neighbour_builds"] = state.neighbours.builds;
+  summary["bodies"] = static_cast<std::int64_t>(state.bodies.count());
+  {
+    io::Json bonds = io::Json::object();
+    std::int64_t tension = 0, shear = 0;
+    for (const BondBreak& e : state.bonds.log) (e.criterion == BreakCriterion::kTension ? tension : shear) += 1;
+    bonds["count"] = static_cast<std::int64_t>(state.bonds.count());
+    bonds["broken"] = state.bonds.broken_count;
+    bonds["broken_tension"] = tension;
+    bonds["broken_shear"] = shear;
+    summary["bonds"] = std::move(bonds);
+  }
   summary["frames"] = static_cast<std::int64_t>(frame);
   io::write_text_file_atomic(staging / "summary.json", summary.dump(2) + "\n");
 

@@ -40,6 +40,7 @@ void state_fields(A& a, S& s) {
   a.vec("group_of_id", s.group_of_id);
   a.vec("wall_contacts", s.wall_contacts);
   a.vec("wall_count", s.wall_count);
+  a.vec("wall_active", s.wall_active);
   a.vec("triangle_candidates.row_start", s.triangle_candidates.row_start);
   a.vec("triangle_candidates.mesh", s.triangle_candidates.mesh);
   a.vec("triangle_candidates.triangle", s.triangle_candidates.triangle);

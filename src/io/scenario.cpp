@@ -17,6 +17,9 @@
 #include <unordered_map>
 #include <utility>
 
+#include "engine/body.hpp"
+#include "engine/bond.hpp"
+
 namespace wheatdem::io {
 
 namespace {
@@ -577,11 +580,52 @@ int material_ref(const TableReader& r, std::string_view k, const MaterialIndex& 
 }
 
 const std::vector<std::string> kSphereKindKeys[3] = {
-    {"kind", "material", "radius", "radii", "positions", "velocity", "angular_velocity"},
+    {"kind", "material", "radius", "radii", "positions", "velocity", "angular_velocity", "group"},
     {"kind", "material", "radius", "box_min", "box_max", "spacing", "jitter", "count", "seed", "velocity",
-     "angular_velocity"},
-    {"kind", "material", "radius", "box_min", "box_max", "count", "seed", "velocity", "angular_velocity"},
+     "angular_velocity", "group"},
+    {"kind", "material", "radius", "box_min", "box_max", "count", "seed", "velocity", "angular_velocity", "group"},
 };
+
+// Group names (of [[spheres]] tables and [[bodies]] tables) and their indices, the groups that
+// bond types and bond formation name.
+struct GroupIndex {
+  std::vector<std::string> names;
+  int id(const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it != names.end()) return static_cast<int>(it - names.begin());
+    names.push_back(name);
+    return static_cast<int>(names.size()) - 1;
+  }
+  int find(const std::string& name) const {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  }
+};
+
+// A pair of group names at key k, as their indices; unknown names fail with a suggestion.
+std::array<int, 2> group_pair(const TableReader& r, std::string_view k, const GroupIndex& groups) {
+  const std::string what = "an array of two group names [\"a\", \"b\"]";
+  const toml::node* n = r.find(k);
+  if (!n) r.missing(k, what);
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != 2 || !(*a)[0].is_string() || !(*a)[1].is_string()) r.expected(k, what);
+  std::array<int, 2> out{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::string& name = (*a)[i].as_string()->get();
+    out[i] = groups.find(name);
+    if (out[i] < 0)
+      r.fail_at((*a)[i], r.key(k),
+                fmt::format("unknown group '{}'; {}", name, did_you_mean(name, groups.names, "known groups")));
+  }
+  return out;
+}
+
+// Rotation by rx about x, then ry about y, then rz about z (degrees), as a quaternion.
+Quat quat_from_xyz_deg(const Vec3& deg) {
+  const double k = std::numbers::pi / 180.0;
+  return quat_from_axis_angle({0, 0, 1}, deg.z * k) * quat_from_axis_angle({0, 1, 0}, deg.y * k) *
+         quat_from_axis_angle({1, 0, 0}, deg.x * k);
+}
 const std::vector<std::string> kSphereKinds = {"list", "lattice", "random"};
 
 struct Box {
@@ -869,8 +913,17 @@ std::string estimate_text(const TimeStepEstimate& e) {
 }
 
 // The schema: the keys each table allows (docs/scenario-reference.md describes each).
-const std::vector<std::string> kTopLevelKeys = {"simulation", "output", "contact", "material", "pair_default",
-                                                "pair",       "plane",  "mesh",    "spheres"};
+const std::vector<std::string> kTopLevelKeys = {"simulation", "output", "contact",       "material", "pair_default",
+                                                "pair",       "plane",  "mesh",          "spheres",  "body_template",
+                                                "bodies",     "bond_type", "bonds"};
+const std::vector<std::string> kBodyTemplateKeys = {"name", "spheres", "material", "mass"};
+const std::vector<std::string> kBodiesKeys = {"template", "group", "positions", "orientation_deg", "velocity",
+                                              "angular_velocity", "fixed"};
+const std::vector<std::string> kBondTypeKeys = {"name",           "groups",           "radius",
+                                                "normal_stiffness", "shear_stiffness", "tensile_strength",
+                                                "shear_strength",   "damping"};
+const std::vector<std::string> kBondKinds = {"pairs", "gap"};
+const std::vector<std::string> kBondsKeys = {"kind", "type", "pairs", "groups", "gap", "time"};
 const std::vector<std::string> kSimulationKeys = {
     "name", "duration", "time_step", "time_step_fraction", "force_time_step", "max_impact_speed", "gravity",
     "skin", "threads",  "seed"};
@@ -1110,9 +1163,183 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
                                kMaxGeneratedSpheres));
   }
   check_initial_overlaps(ctx, spheres);
+  GroupIndex groups;
+  std::vector<int> sphere_table_group(group_tables.size());
+  for (std::size_t g = 0; g < group_tables.size(); ++g) {
+    const TableReader r(ctx, *group_tables[g], fmt::format("spheres.{}", g), fmt::format("[[spheres]] #{}", g),
+                        all_sphere_keys);
+    sphere_table_group[g] = groups.id(r.optional_string("group").value_or(fmt::format("spheres.{}", g)));
+  }
   for (const SphereSpec& s : spheres)
     add_sphere(sc.state, model.materials[static_cast<std::size_t>(s.material)].density, s.material, s.radius,
-               s.position, s.velocity, s.omega);
+               s.position, s.velocity, s.omega, sphere_table_group[static_cast<std::size_t>(s.group)]);
+
+  // --- [[body_template]] and [[bodies]] (rigid multi-sphere bodies; their spheres get the ids
+  //     after all [[spheres]], in file order) ---
+  std::vector<std::string> template_names;
+  const auto template_tables = tables_of(ctx, root, "body_template");
+  for (std::size_t i = 0; i < template_tables.size(); ++i) {
+    const TableReader r(ctx, *template_tables[i], fmt::format("body_template.{}", i),
+                        fmt::format("[[body_template]] #{}", i), kBodyTemplateKeys);
+    const std::string name = r.required_string("name", "a template name (a string)");
+    if (std::find(template_names.begin(), template_names.end(), name) != template_names.end())
+      r.fail("name", fmt::format("body template name '{}' is used twice", name));
+    const int material = material_ref(r, "material", mats);
+    const std::string what = "an array of spheres [[x, y, z, radius], ...] (m) in the template's frame";
+    const toml::node* sn = r.find("spheres");
+    if (!sn) r.missing("spheres", what);
+    const toml::array* list = sn->as_array();
+    if (!list) r.expected("spheres", what);
+    std::vector<TemplateSphere> members;
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      const toml::node& e = (*list)[k];
+      const toml::array* q = e.as_array();
+      const std::string key = fmt::format("{}.{}", r.key("spheres"), k);
+      double v[4] = {0, 0, 0, 0};
+      bool ok = q && q->size() == 4;
+      for (std::size_t c = 0; ok && c < 4; ++c) {
+        const toml::node& x = (*q)[c];
+        if (x.is_integer()) v[c] = static_cast<double>(x.as_integer()->get());
+        else if (x.is_floating_point()) v[c] = x.as_floating_point()->get();
+        else ok = false;
+        ok = ok && std::isfinite(v[c]);
+      }
+      if (!ok) r.fail_at(e, key, fmt::format("expected [x, y, z, radius] (m), found {}", describe(e)));
+      if (!(v[3] > 0.0)) r.fail_at(e, key, fmt::format("the radius must be > 0 (m), found {}", v[3]));
+      members.push_back({{v[0], v[1], v[2]}, v[3], material});
+    }
+    const double mass = r.number("mass", 0.0, positive("kg"));
+    try {
+      model.body_templates.push_back(make_body_template(name, members, model.materials, mass));
+    } catch (const std::invalid_argument& e) {
+      r.fail("spheres", e.what());
+    }
+    template_names.push_back(name);
+  }
+  const auto body_tables = tables_of(ctx, root, "bodies");
+  for (std::size_t i = 0; i < body_tables.size(); ++i) {
+    const TableReader r(ctx, *body_tables[i], fmt::format("bodies.{}", i), fmt::format("[[bodies]] #{}", i),
+                        kBodiesKeys);
+    const std::string tname = r.required_string("template", "the name of a [[body_template]]");
+    const auto it = std::find(template_names.begin(), template_names.end(), tname);
+    if (it == template_names.end())
+      r.fail("template",
+             fmt::format("unknown body template '{}'; {}", tname, did_you_mean(tname, template_names, "known templates")));
+    const int t = static_cast<int>(it - template_names.begin());
+    const int group = groups.id(r.optional_string("group").value_or(tname));
+    const Quat q = quat_from_xyz_deg(r.vec3("orientation_deg", {}, "degrees"));
+    const Vec3 vel = r.vec3("velocity", {}, "m/s");
+    const Vec3 omega = r.vec3("angular_velocity", {}, "rad/s");
+    const bool fixed = r.boolean("fixed", false);
+    const toml::node* pn = r.find("positions");
+    if (!pn) r.missing("positions", "an array of positions [[x, y, z], ...] (m) of the template's origin");
+    const toml::array* positions = pn->as_array();
+    if (!positions || positions->empty()) r.expected("positions", "at least one position [x, y, z] (m)");
+    for (std::size_t k = 0; k < positions->size(); ++k) {
+      const Vec3 x = r.vec3_of((*positions)[k], fmt::format("{}.{}", r.key("positions"), k), "m");
+      const std::int32_t b = add_body(model, sc.state, t, x, q, vel, omega, group);
+      if (fixed) fix_body(sc.state, b);
+    }
+  }
+
+  // --- [[bond_type]] and [[bonds]] ---
+  std::vector<std::string> bond_type_names;
+  std::vector<std::array<int, 2>> bond_type_groups;
+  const auto bond_type_tables = tables_of(ctx, root, "bond_type");
+  for (std::size_t i = 0; i < bond_type_tables.size(); ++i) {
+    const TableReader r(ctx, *bond_type_tables[i], fmt::format("bond_type.{}", i), fmt::format("[[bond_type]] #{}", i),
+                        kBondTypeKeys);
+    BondParameters p;
+    p.name = r.required_string("name", "a bond type name (a string)");
+    if (std::find(bond_type_names.begin(), bond_type_names.end(), p.name) != bond_type_names.end())
+      r.fail("name", fmt::format("bond type name '{}' is used twice", p.name));
+    const std::array<int, 2> g = group_pair(r, "groups", groups);
+    for (std::size_t j = 0; j < bond_type_groups.size(); ++j)
+      if ((bond_type_groups[j][0] == g[0] && bond_type_groups[j][1] == g[1]) ||
+          (bond_type_groups[j][0] == g[1] && bond_type_groups[j][1] == g[0]))
+        r.fail("groups", fmt::format("the groups ('{}', '{}') already have bond type '{}'", groups.names[g[0]],
+                                     groups.names[g[1]], bond_type_names[j]));
+    p.radius = r.required_number("radius", positive("m"));
+    p.normal_stiffness = r.required_number("normal_stiffness", positive("N/m^3"));
+    p.shear_stiffness = r.required_number("shear_stiffness", positive("N/m^3"));
+    p.tensile_strength = r.required_number("tensile_strength", positive("Pa"));
+    p.shear_strength = r.required_number("shear_strength", positive("Pa"));
+    p.damping = r.number("damping", 0.0, non_negative("fraction of critical"));
+    model.bond_types.push_back(p);
+    bond_type_names.push_back(p.name);
+    bond_type_groups.push_back(g);
+  }
+  // The bond type of a pair of groups: named by `type`, else the one whose groups match.
+  auto type_for = [&](const TableReader& r, int ga, int gb, const std::string& where) -> int {
+    if (r.has("type")) {
+      const std::string name = *r.optional_string("type");
+      const auto it = std::find(bond_type_names.begin(), bond_type_names.end(), name);
+      if (it == bond_type_names.end())
+        r.fail("type", fmt::format("unknown bond type '{}'; {}", name,
+                                   did_you_mean(name, bond_type_names, "known bond types")));
+      return static_cast<int>(it - bond_type_names.begin());
+    }
+    for (std::size_t j = 0; j < bond_type_groups.size(); ++j)
+      if ((bond_type_groups[j][0] == ga && bond_type_groups[j][1] == gb) ||
+          (bond_type_groups[j][0] == gb && bond_type_groups[j][1] == ga))
+        return static_cast<int>(j);
+    r.fail_table(fmt::format("{}: no [[bond_type]] has groups ('{}', '{}'), and no 'type' is given", where,
+                             groups.names[static_cast<std::size_t>(ga)], groups.names[static_cast<std::size_t>(gb)]));
+  };
+  const auto bond_tables = tables_of(ctx, root, "bonds");
+  for (std::size_t i = 0; i < bond_tables.size(); ++i) {
+    const std::string path = fmt::format("bonds.{}", i);
+    const TableReader r(ctx, *bond_tables[i], path, fmt::format("[[bonds]] #{}", i), kBondsKeys);
+    const std::string kind = r.choice("kind", kBondKinds, std::nullopt);
+    if (kind == "pairs") {
+      for (const char* k : {"groups", "gap", "time"})
+        if (r.has(k)) r.fail(k, "is a key of kind = \"gap\", not of kind = \"pairs\"");
+      const std::string what = "an array of sphere id pairs [[a, b], ...]";
+      const toml::node* pn = r.find("pairs");
+      if (!pn) r.missing("pairs", what);
+      const toml::array* list = pn->as_array();
+      if (!list || list->empty()) r.expected("pairs", what);
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        const toml::node& e = (*list)[k];
+        const toml::array* q = e.as_array();
+        const std::string key = fmt::format("{}.{}", r.key("pairs"), k);
+        if (!q || q->size() != 2 || !(*q)[0].is_integer() || !(*q)[1].is_integer())
+          r.fail_at(e, key, fmt::format("expected a pair of sphere ids [a, b], found {}", describe(e)));
+        const std::int64_t a = (*q)[0].as_integer()->get(), b = (*q)[1].as_integer()->get();
+        for (const std::int64_t id : {a, b})
+          if (id < 0 || id >= sc.state.next_sphere_id)
+            r.fail_at(e, key, fmt::format("there is no sphere {} (ids run 0..{}: the [[spheres]] in file order, then "
+                                          "the spheres of the [[bodies]])",
+                                          id, sc.state.next_sphere_id - 1));
+        const int type = type_for(r, sc.state.group_of_id[static_cast<std::size_t>(a)],
+                                  sc.state.group_of_id[static_cast<std::size_t>(b)], key);
+        try {
+          add_bond(model, sc.state, a, b, type);
+        } catch (const std::invalid_argument& err) {
+          r.fail_at(e, key, err.what());
+        }
+      }
+    } else {
+      if (r.has("pairs")) r.fail("pairs", "is a key of kind = \"pairs\", not of kind = \"gap\"");
+      const std::array<int, 2> g = group_pair(r, "groups", groups);
+      BondFormation f;
+      f.group_a = g[0];
+      f.group_b = g[1];
+      f.gap = r.required_number("gap", NumberRule{"m"});
+      f.time = r.number("time", 0.0, non_negative("s"));
+      f.type = type_for(r, g[0], g[1], path);
+      if (f.time == 0.0) {
+        try {
+          form_bonds(model, sc.state, f.group_a, f.group_b, f.gap, f.type);
+        } catch (const std::invalid_argument& err) {
+          r.fail_table(err.what());
+        }
+      } else {
+        sc.bond_formations.push_back(f);
+      }
+    }
+  }
+  sc.group_names = groups.names;
 
   // --- time step ---
   const double impact_speed = max_impact_speed > 0.0 ? max_impact_speed : automatic_impact_speed(model, sc.state);

@@ -26,6 +26,15 @@ struct OutputSettings {
   bool vtk = true;         // write VTK frames (and the .pvd index)
 };
 
+// Bonds formed at a later time between all spheres of two groups closer than a gap (as EDEM
+// forms bonds); the run driver forms them at the first step at or after `time`.
+struct BondFormation {
+  double time = 0.0;   // s
+  int group_a = 0, group_b = 0;
+  double gap = 0.0;    // m, surface to surface (negative: an overlap at least this deep)
+  int type = 0;        // index into Model::bond_types
+};
+
 struct Scenario {
   std::string name;       // simulation.name (default: the file's stem, or the built-in's name)
   std::string source;     // file path, or "<built-in NAME>"
@@ -41,6 +50,8 @@ struct Scenario {
   // Things worth telling the user that are not errors (degenerate STL triangles dropped, a time
   // step forced above the estimate). The driver prints them.
   std::vector<std::string> warnings;
+  std::vector<BondFormation> bond_formations;  // pending, in file order
+  std::vector<std::string> group_names;        // index = the group ids of State::group_of_id
 };
 
 // Parses the file, applies `overrides` ("dotted.key=toml_value", e.g. "simulation.duration=0.1",

@@ -76,6 +76,8 @@ struct FrameBuffers {
   std::vector<double> float64;       // gathered scalars
   std::vector<std::int32_t> int32;   // gathered materials, cell materials
   std::vector<std::int64_t> int64;   // gathered ids, connectivity, offsets
+  std::vector<Quat> quat;            // gathered body orientations
+  std::vector<std::uint8_t> uint8;   // bond broken flags
 };
 
 FrameBuffers& frame_buffers() {
@@ -226,8 +228,9 @@ void write_spheres_vtp(const std::filesystem::path& file, const State& state) {
               [&ids = state.sphere_id](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
   }
 
-  // 3 Vec3 arrays, radius, id, connectivity, offsets (8 bytes each), material (4).
-  VtpBuilder b(n * (3 * sizeof(Vec3) + 4 * 8 + 4) + 8);
+  // 3 Vec3 arrays, radius, id, connectivity, offsets (8 bytes each), material and body (4),
+  // orientation (32).
+  VtpBuilder b(n * (3 * sizeof(Vec3) + 4 * 8 + 8 + sizeof(Quat)) + 8);
   b.text("    <FieldData>\n");
   const ByteSpan time_s{reinterpret_cast<const unsigned char*>(&state.time), sizeof state.time};
   b.data_array("      ", "Float64", "TimeValue", 1, time_s, 1);
@@ -239,10 +242,76 @@ void write_spheres_vtp(const std::filesystem::path& file, const State& state) {
   b.data_array("        ", "Float64", "angular_velocity", 3, permuted(state.omega, order, buffers.vec3));
   b.data_array("        ", "Int32", "material", 1, permuted(state.material, order, buffers.int32));
   b.data_array("        ", "Int64", "id", 1, permuted(state.sphere_id, order, buffers.int64));
+  // Rigid bodies: each sphere's body index (-1 for a lone sphere) and its body's orientation
+  // quaternion (w, x, y, z; identity for a lone sphere).
+  if (state.bodies.count() > 0 && state.sphere_body.size() == n) {
+    b.data_array("        ", "Int32", "body_id", 1, permuted(state.sphere_body, order, buffers.int32));
+    std::vector<Quat>& q = frame_buffers().quat;
+    q.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t slot = order.empty() ? k : order[k];
+      const std::int32_t body = state.sphere_body[slot];
+      q[k] = body >= 0 ? state.bodies.orientation[static_cast<std::size_t>(body)] : Quat{};
+    }
+    b.data_array("        ", "Float64", "orientation", 4, bytes_of(q));
+  }
   b.text("      </PointData>\n      <Points>\n");
   b.data_array("        ", "Float64", "Points", 3, permuted(state.position, order, buffers.vec3));
   b.text("      </Points>\n");
   cells(b, "Verts", n, 1, nullptr);
+  b.text("    </Piece>\n");
+  b.write(file);
+}
+
+void write_bonds_vtp(const std::filesystem::path& file, const Model& model, const State& state) {
+  const BondState& bs = state.bonds;
+  const std::size_t nb = bs.count();
+  FrameBuffers& buffers = frame_buffers();
+  // Two points a bond (the centres of its spheres), one line cell each.
+  std::vector<Vec3>& points = buffers.vec3;
+  points.resize(2 * nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    for (const auto& [id, at] : {std::pair{bs.sphere_a[k], 2 * k}, std::pair{bs.sphere_b[k], 2 * k + 1}}) {
+      if (id < 0 || static_cast<std::size_t>(id) >= state.slot_of_id.size() || state.slot_of_id[id] < 0)
+        throw std::runtime_error("cannot write " + file.string() + ": bond " + std::to_string(k) + " names sphere " +
+                                 std::to_string(id) + ", which does not exist");
+      points[at] = state.position[static_cast<std::size_t>(state.slot_of_id[id])];
+    }
+  }
+  VtpBuilder b(nb * (2 * sizeof(Vec3) + 2 * sizeof(Vec3) + 8 + 1 + 3 * 8 + 8) + 8);
+  b.text("    <FieldData>\n");
+  const ByteSpan time_s{reinterpret_cast<const unsigned char*>(&state.time), sizeof state.time};
+  b.data_array("      ", "Float64", "TimeValue", 1, time_s, 1);
+  b.text("    </FieldData>\n");
+  b.text("    <Piece NumberOfPoints=\"" + std::to_string(2 * nb) +
+         "\" NumberOfVerts=\"0\" NumberOfLines=\"" + std::to_string(nb) +
+         "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n");
+  b.text("      <CellData Scalars=\"utilisation\" Vectors=\"force\">\n");
+  {
+    // Force and moment the bond puts on its sphere a (N, N m), space frame; zero once broken.
+    std::vector<Vec3> force(nb), moment(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+      force[k] = bs.force_n[k] * bs.axis[k] + bs.force_t[k];
+      moment[k] = bs.moment_n[k] * bs.axis[k] + bs.moment_t[k];
+    }
+    b.data_array("        ", "Float64", "force", 3, bytes_of(force));
+    b.data_array("        ", "Float64", "moment", 3, bytes_of(moment));
+  }
+  // max(sigma / sigma_c, tau / tau_c) at the last step: 1 is breaking.
+  b.data_array("        ", "Float64", "utilisation", 1, bytes_of(bs.utilisation));
+  b.data_array("        ", "UInt8", "broken", 1, bytes_of(bs.broken));
+  {
+    std::vector<std::int64_t> ids(nb);
+    std::iota(ids.begin(), ids.end(), std::int64_t{0});
+    b.data_array("        ", "Int64", "bond_id", 1, bytes_of(ids));
+    std::vector<std::int32_t> type(bs.type.begin(), bs.type.end());
+    b.data_array("        ", "Int32", "bond_type", 1, bytes_of(type));
+  }
+  (void)model;
+  b.text("      </CellData>\n      <Points>\n");
+  b.data_array("        ", "Float64", "Points", 3, bytes_of(points));
+  b.text("      </Points>\n");
+  cells(b, "Lines", nb, 2, nullptr);
   b.text("    </Piece>\n");
   b.write(file);
 }

@@ -24,7 +24,16 @@ namespace wheatdem::io {
 // and field data TimeValue (s, State::time). Points are written in stable-id order, not slot
 // order: the neighbour search permutes slots, and frames whose point k is the same sphere can
 // be compared, differenced and tracked in ParaView.
+// When the State has rigid bodies, also body_id (Int32, -1 for a lone sphere) and orientation (Float64, 4
+// components: the body's quaternion w, x, y, z; identity for a lone sphere).
 void write_spheres_vtp(const std::filesystem::path& file, const State& state);
+
+// Every bond (intact and broken) as a line between its two spheres' centres, with cell data
+//   force (N, 3: what the bond puts on its sphere a), moment (N m, 3), utilisation
+//   (max(sigma/sigma_c, tau/tau_c) at the last step), broken (UInt8), bond_id (Int64),
+//   bond_type (Int32)
+// and field data TimeValue. Throws std::runtime_error if a bond names a missing sphere.
+void write_bonds_vtp(const std::filesystem::path& file, const Model& model, const State& state);
 
 // A triangle mesh as polygons, with cell data material (Int32). Throws std::runtime_error if a
 // triangle names a vertex that does not exist.
