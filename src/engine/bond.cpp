@@ -12,6 +12,7 @@
 #include "engine/model.hpp"
 #include "engine/parallel.hpp"
 #include "engine/state.hpp"
+#include "math/quat.hpp"
 
 namespace wheatdem {
 
@@ -125,18 +126,21 @@ std::int64_t form_bonds(const Model& model, State& s, int g1, int g2, double gap
 
 namespace {
 
-// Rotates v by the smallest rotation that takes unit a onto unit b (Rodrigues, written with
-// k = a x b and c = a.b so that no angle is formed): v c + k x v + k (k.v) / (1 + c).
-inline Vec3 rotate_with_axis(const Vec3& v, const Vec3& a, const Vec3& b) {
+// The rotation that turns unit a onto unit b by the shortest way, followed by a turn of `phi`
+// (rad, small: one step's spin) about b, as a unit quaternion. The twist uses the rational
+// (Cayley) form cos = (1 - t^2)/(1 + t^2), sin = 2t/(1 + t^2) with t = phi/2: an exact rotation
+// by 2 atan(phi/2) = phi - phi^3/12, so no sine or cosine is taken and lengths are kept.
+inline Quat turn_with_axis(const Vec3& a, const Vec3& b, double phi) {
+  // Half-angle form of the shortest rotation a -> b: (1 + a.b, a x b), normalised.
   const Vec3 k = cross(a, b);
-  const double c = dot(a, b);
-  return c * v + cross(k, v) + (dot(k, v) / (1.0 + c)) * k;
-}
-
-// Rotation of v by angle phi about unit n.
-inline Vec3 rotate_about(const Vec3& v, const Vec3& n, double phi) {
-  const double c = std::cos(phi), s = std::sin(phi);
-  return c * v + s * cross(n, v) + ((1.0 - c) * dot(n, v)) * n;
+  const double w = 1.0 + dot(a, b);
+  const double inv = 1.0 / std::sqrt(w * w + norm2(k));
+  const Quat axis{w * inv, k.x * inv, k.y * inv, k.z * inv};
+  // Twist about b by phi: (cos(phi/2), sin(phi/2) b), here (1, phi/2 b) normalised, which turns
+  // by 2 atan(phi/2).
+  const double t = 0.5 * phi, it = 1.0 / std::sqrt(1.0 + t * t);
+  const Quat twist{it, t * it * b.x, t * it * b.y, t * it * b.z};
+  return twist * axis;
 }
 
 }  // namespace
@@ -156,6 +160,18 @@ void bond_stage(const Model& model, State& s) {
   const Vec3* v = s.velocity.data();
   const Vec3* w = s.omega.data();
   const double* r = s.radius.data();
+  // What the loop needs of each bond type, without divisions in the loop.
+  struct Coefficients {
+    double kn_a, kt_a, kt_j, kn_i;         // N/m, N/m, N m/rad, N m/rad
+    double inv_area, r_over_i, r_over_j;   // 1/m^2, 1/m^3, 1/m^3
+    double inv_sigma_c, inv_tau_c;         // 1/Pa
+  };
+  std::vector<Coefficients> coef;
+  coef.reserve(model.bond_types.size());
+  for (const BondParameters& p : model.bond_types)
+    coef.push_back({p.normal_stiffness * p.area(), p.shear_stiffness * p.area(), p.shear_stiffness * p.polar_inertia(),
+                    p.normal_stiffness * p.bending_inertia(), 1.0 / p.area(), p.radius / p.bending_inertia(),
+                    p.radius / p.polar_inertia(), 1.0 / p.tensile_strength, 1.0 / p.shear_strength});
 
 #pragma omp parallel num_threads(team)
   {
@@ -199,26 +215,28 @@ void bond_stage(const Model& model, State& s) {
       // swinging chain over 40,000 steps; tests/test_bonds.cpp).
       const Vec3 n_old = bs.axis[k];
       const double half_twist = 0.25 * dot(w[ia] + w[ib], n_mid) * dt;
-      Vec3 ft = rotate_about(rotate_with_axis(bs.force_t[k], n_old, n_mid), n_mid, half_twist);
-      Vec3 mt = rotate_about(rotate_with_axis(bs.moment_t[k], n_old, n_mid), n_mid, half_twist);
+      const Quat first = turn_with_axis(n_old, n_mid, half_twist);
+      Vec3 ft = rotate(first, bs.force_t[k]);
+      Vec3 mt = rotate(first, bs.moment_t[k]);
 
-      const double area = p.area(), inertia = p.bending_inertia(), polar = p.polar_inertia();
+      const Coefficients& c = coef[static_cast<std::size_t>(bs.type[k])];
       const double du_n = dot(v_rel, n_mid) * dt;
       const Vec3 du_t = dt * v_rel - du_n * n_mid;
       const double dth_n = dot(w_rel, n_mid) * dt;
       const Vec3 dth_t = dt * w_rel - dth_n * n_mid;
-      double fn = bs.force_n[k] - p.normal_stiffness * area * du_n;
-      ft -= (p.shear_stiffness * area) * du_t;
-      double mn = bs.moment_n[k] - p.shear_stiffness * polar * dth_n;
-      mt -= (p.normal_stiffness * inertia) * dth_t;
-      ft = rotate_about(rotate_with_axis(ft, n_mid, n), n, half_twist);
-      mt = rotate_about(rotate_with_axis(mt, n_mid, n), n, half_twist);
+      double fn = bs.force_n[k] - c.kn_a * du_n;
+      ft -= c.kt_a * du_t;
+      double mn = bs.moment_n[k] - c.kt_j * dth_n;
+      mt -= c.kn_i * dth_t;
+      const Quat second = turn_with_axis(n_mid, n, half_twist);
+      ft = rotate(second, ft);
+      mt = rotate(second, mt);
       ft -= dot(ft, n) * n;  // rounding only
       mt -= dot(mt, n) * n;
 
-      const double sigma = -fn / area + std::sqrt(norm2(mt)) * p.radius / inertia;
-      const double tau = std::sqrt(norm2(ft)) / area + std::fabs(mn) * p.radius / polar;
-      const double ratio_n = sigma / p.tensile_strength, ratio_t = tau / p.shear_strength;
+      const double sigma = -fn * c.inv_area + std::sqrt(norm2(mt)) * c.r_over_i;
+      const double tau = std::sqrt(norm2(ft)) * c.inv_area + std::fabs(mn) * c.r_over_j;
+      const double ratio_n = sigma * c.inv_sigma_c, ratio_t = tau * c.inv_tau_c;
       bs.utilisation[k] = std::max(ratio_n, ratio_t);
       if (ratio_n > 1.0 || ratio_t > 1.0) {
         bs.broken[k] = 1;
@@ -261,25 +279,60 @@ void bond_stage(const Model& model, State& s) {
         const double i_eff = 0.4 * m_eff * r_mean * r_mean;
         const double vn = dot(v_rel, n), wn = dot(w_rel, n);
         const double z2 = 2.0 * p.damping;
-        f -= (z2 * std::sqrt(p.normal_stiffness * area * m_eff) * vn) * n;
-        f -= (z2 * std::sqrt(p.shear_stiffness * area * m_eff)) * (v_rel - vn * n);
-        m -= (z2 * std::sqrt(p.shear_stiffness * polar * i_eff) * wn) * n;
-        m -= (z2 * std::sqrt(p.normal_stiffness * inertia * i_eff)) * (w_rel - wn * n);
+        f -= (z2 * std::sqrt(c.kn_a * m_eff) * vn) * n;
+        f -= (z2 * std::sqrt(c.kt_a * m_eff)) * (v_rel - vn * n);
+        m -= (z2 * std::sqrt(c.kt_j * i_eff) * wn) * n;
+        m -= (z2 * std::sqrt(c.kn_i * i_eff)) * (w_rel - wn * n);
       }
       bs.out_force_a[k] = f;
       bs.out_torque_a[k] = m + cross(arm_a, f);
       bs.out_torque_b[k] = -m - cross(arm_b, f);
     }
   }
-  // Scatter in bond order: the same sums whatever the thread count.
+  // Scatter per sphere over its bonds in bond order (the same sums whatever the thread count),
+  // each thread writing only its own spheres. The per-sphere bond lists follow the slots, so
+  // they are remade after a neighbour build (which permutes slots) or when bonds were added.
+  const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
+  if (bs.by_slot_builds != s.neighbours.builds || bs.by_slot_bonds != nb ||
+      bs.by_slot_start.size() != static_cast<std::size_t>(n) + 1) {
+    bs.by_slot_start.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (std::int64_t k = 0; k < nb; ++k) {
+      ++bs.by_slot_start[static_cast<std::size_t>(slot_of[bs.sphere_a[k]]) + 1];
+      ++bs.by_slot_start[static_cast<std::size_t>(slot_of[bs.sphere_b[k]]) + 1];
+    }
+    for (std::int64_t i = 0; i < n; ++i) bs.by_slot_start[i + 1] += bs.by_slot_start[i];
+    bs.by_slot_entry.resize(static_cast<std::size_t>(2 * nb));
+    std::vector<std::int32_t> fill(bs.by_slot_start.begin(), bs.by_slot_start.end() - 1);
+    for (std::int64_t k = 0; k < nb; ++k) {
+      bs.by_slot_entry[static_cast<std::size_t>(fill[slot_of[bs.sphere_a[k]]]++)] = 2 * k;
+      bs.by_slot_entry[static_cast<std::size_t>(fill[slot_of[bs.sphere_b[k]]]++)] = 2 * k + 1;
+    }
+    bs.by_slot_builds = s.neighbours.builds;
+    bs.by_slot_bonds = nb;
+  }
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
-  for (std::int64_t k = 0; k < nb; ++k) {
-    const std::int32_t ia = slot_of[bs.sphere_a[k]], ib = slot_of[bs.sphere_b[k]];
-    force[ia] += bs.out_force_a[k];
-    force[ib] -= bs.out_force_a[k];
-    torque[ia] += bs.out_torque_a[k];
-    torque[ib] += bs.out_torque_b[k];
+  const std::int32_t* start = bs.by_slot_start.data();
+  const std::int64_t* entry = bs.by_slot_entry.data();
+  const Vec3* fa = bs.out_force_a.data();
+  const Vec3* ta = bs.out_torque_a.data();
+  const Vec3* tb = bs.out_torque_b.data();
+#pragma omp parallel for schedule(static) num_threads(team)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (start[i] == start[i + 1]) continue;
+    Vec3 f{}, t{};
+    for (std::int32_t q = start[i]; q < start[i + 1]; ++q) {
+      const std::int64_t e = entry[q], k = e >> 1;
+      if (e & 1) {
+        f -= fa[k];
+        t += tb[k];
+      } else {
+        f += fa[k];
+        t += ta[k];
+      }
+    }
+    force[i] += f;
+    torque[i] += t;
   }
   bool any = false;
   for (int t = 0; t < team; ++t)

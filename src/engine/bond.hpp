@@ -72,6 +72,11 @@ struct BondState {
   // Scratch of bond_stage (not part of a checkpoint): per-bond results before the scatter.
   std::vector<Vec3> out_force_a, out_torque_a, out_torque_b;  // N, N m, N m
   std::vector<std::vector<BondBreak>> thread_breaks;
+  // Bonds of each sphere slot (compressed rows of 2 * bond + side, side 1 for sphere b), for
+  // the per-sphere scatter; valid while neighbours.builds and the bond count are as recorded.
+  std::vector<std::int32_t> by_slot_start;
+  std::vector<std::int64_t> by_slot_entry;
+  std::int64_t by_slot_builds = -1, by_slot_bonds = -1;
 
   std::size_t count() const { return sphere_a.size(); }
 };
