@@ -88,7 +88,11 @@ State grains_bed(const Model& model) {
     for (int j = 0; j < 40 && static_cast<int>(s.bodies.count()) < 20000; ++j)
       for (int i = 0; i < 20 && static_cast<int>(s.bodies.count()) < 20000; ++i) {
         const Quat q = normalized(Quat{1.0, 0.05 * u(), 0.05 * u(), 0.05 * u()});
-        add_body(model, s, 0, {0.5 * px + i * px, 0.5 * py + j * py, 0.5 * pz + k * pz}, q);
+        // Stirred (+-0.25 m/s in each axis) and falling at 0.5 m/s, so that neighbours meet
+        // from the first ~0.5 ms and the timed window is a bed of colliding grains, not a
+        // lattice in free fall.
+        const Vec3 vel{0.25 * u(), 0.25 * u(), -0.5 + 0.25 * u()};
+        add_body(model, s, 0, {0.5 * px + i * px, 0.5 * py + j * py, 0.5 * pz + k * pz}, q, vel);
       }
   return s;
 }

@@ -26,8 +26,9 @@ State chains_state(const Model& model);
 
 // A bed of 20,000 grain-like rigid bodies of nine spheres each (an ellipsoid 6.3 mm long and
 // 3 mm across, spheres overlapping along its axis), on a lattice in the box
-// 0 <= x <= 0.15 m, 0 <= y <= 0.14 m over the floor, a little jittered in orientation from a
-// fixed seed, settling under gravity. Material and contact law as settle_model.
+// 0 <= x <= 0.15 m, 0 <= y <= 0.14 m over the floor (gaps 0.4-0.5 mm), a little jittered in
+// orientation, stirred at +-0.25 m/s and falling at 0.5 m/s (fixed seed), settling under
+// gravity. Material and contact law as settle_model.
 Model grains_model(double dt);
 State grains_bed(const Model& model);
 
