@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "engine/bond.hpp"
 #include "engine/timestep.hpp"
 #include "test_physics_util.hpp"
 
@@ -67,4 +68,24 @@ TEST(PhysicsTimeStep, HertzContactTimeBindsAtHighSpeed) {
   EXPECT_GT(est.spring_period, est.hertz_contact);
   EXPECT_EQ(est.binding, "Hertz contact time");
   EXPECT_EQ(est.limit, est.hertz_contact);
+}
+
+// Two lone steel spheres joined by a stiff bond: the bond's spring binds. Axial spring
+// k_n A = 1e15 N/m^3 * pi (1 mm)^2 = 3.1416e9 N/m against a quarter of the sphere's mass
+// (m = 7800 * 4/3 pi (1 mm)^3 = 3.2673e-5 kg): 2 pi sqrt(m / (4 k)) = 3.204e-7 s, below the
+// Rayleigh time of 1.08e-6 s. (The bending spring k_n pi R_b^4/4 = 785 N m against
+// I = 2/5 m r^2 = 1.307e-11 kg m^2 gives 2 pi sqrt(I / (4 k_rot)) = 4.05e-7 s, larger.)
+TEST(PhysicsTimeStep, StiffBondBinds) {
+  Model model = make_model({steel()}, PairProperties{}, RollingModel::kNone, 1e-7);
+  model.bond_types.push_back({"stiff", 1e-3, 1e15, 1e14, 1e9, 1e9, 0.0});
+  State state;
+  add_sphere(state, steel().density, 0, 1e-3, {0, 0, 0});
+  add_sphere(state, steel().density, 0, 1e-3, {2e-3, 0, 0});
+  add_bond(model, state, state.sphere_id[0], state.sphere_id[1], 0);
+  const TimeStepEstimate est = estimate_time_step(model, state, 1.0);
+  const double m = steel().density * 4.0 / 3.0 * std::numbers::pi * 1e-9;
+  const double expected = 2.0 * std::numbers::pi * std::sqrt(0.25 * m / (1e15 * std::numbers::pi * 1e-6));
+  EXPECT_NEAR(est.bond_period / expected, 1.0, 1e-12);
+  EXPECT_EQ(est.binding, "bond spring period");
+  EXPECT_EQ(est.limit, est.bond_period);
 }

@@ -62,6 +62,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
              "spring period {:.4g} s at {:.3g} m/s)\n",
              model.dt, model.dt / est.limit, est.binding, est.limit, est.rayleigh, est.hertz_contact,
              est.spring_period, est.impact_speed);
+  if (std::isfinite(est.bond_period)) fmt::print("bond spring period {:.4g} s\n", est.bond_period);
   for (const std::string& w : sc.warnings) fmt::print("warning: {}\n", w);
 
   const std::int64_t total_steps = static_cast<std::int64_t>(std::ceil(sc.duration / model.dt - 1e-9));
@@ -184,6 +185,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   bound["rayleigh_s"] = est.rayleigh;
   bound["hertz_contact_s"] = est.hertz_contact;
   bound["spring_period_s"] = est.spring_period;
+  if (std::isfinite(est.bond_period)) bound["bond_period_s"] = est.bond_period;
   bound["impact_speed_m_s"] = est.impact_speed;
   summary["time_step_estimate"] = std::move(bound);
   summary["simulated_time_s"] = report.simulated_time;

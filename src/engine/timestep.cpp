@@ -1,5 +1,8 @@
 #include "engine/timestep.hpp"
 
+#include "engine/bond.hpp"
+#include "engine/body.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -13,7 +16,7 @@ TimeStepEstimate estimate_time_step(const Model& model, const State& state, doub
   TimeStepEstimate est;
   est.impact_speed = impact_speed;
   const double inf = std::numeric_limits<double>::infinity();
-  est.rayleigh = est.hertz_contact = est.spring_period = inf;
+  est.rayleigh = est.hertz_contact = est.spring_period = est.bond_period = inf;
 
   // Distinct (material, radius, mass) combinations: the bounds only depend on those.
   std::set<std::pair<int, double>> kinds;
@@ -40,6 +43,36 @@ TimeStepEstimate estimate_time_step(const Model& model, const State& state, doub
     for (const TriangleMesh& t : model.meshes) wall_materials.insert(t.material);
     for (int w : wall_materials) hertz(model.pair(mat, w).e_star, radius, mass);
   }
+  // Bonds: the axial and shear springs k A against the lighter of the two bodies they join,
+  // and the bending and twisting springs k I (k J) against the smaller rotational inertia.
+  // Against a quarter of it: in a chain the highest mode moves neighbours in opposition and
+  // sees each sphere held by two springs, omega^2 = 4 k / m, so that 0.2 of this period keeps
+  // velocity Verlet (omega dt < 2) stable with a margin of three.
+  for (std::size_t b = 0; b < state.bonds.count(); ++b) {
+    if (state.bonds.broken[b]) continue;
+    const BondParameters& p = model.bond_types[static_cast<std::size_t>(state.bonds.type[b])];
+    double m = inf, inertia = inf;
+    for (const std::int64_t id : {state.bonds.sphere_a[b], state.bonds.sphere_b[b]}) {
+      const std::size_t slot = static_cast<std::size_t>(state.slot_of_id[static_cast<std::size_t>(id)]);
+      const std::int32_t body = state.sphere_body.empty() ? -1 : state.sphere_body[slot];
+      if (body >= 0) {
+        const std::size_t k = static_cast<std::size_t>(body);
+        if (state.bodies.inv_mass[k] > 0.0) m = std::min(m, state.bodies.mass[k]);
+        const Vec3& ii = state.bodies.inv_inertia[k];
+        const double i_max = std::max({ii.x, ii.y, ii.z});
+        if (i_max > 0.0) inertia = std::min(inertia, 1.0 / i_max);
+      } else {
+        m = std::min(m, state.mass[slot]);
+        inertia = std::min(inertia, 1.0 / state.inv_inertia[slot]);
+      }
+    }
+    const double k_lin = std::max(p.normal_stiffness, p.shear_stiffness) * p.area();            // N/m
+    const double k_rot = std::max(p.normal_stiffness * p.bending_inertia(), p.shear_stiffness * p.polar_inertia());  // N m/rad
+    if (std::isfinite(m)) est.bond_period = std::min(est.bond_period, 2.0 * std::numbers::pi * std::sqrt(0.25 * m / k_lin));
+    if (std::isfinite(inertia))
+      est.bond_period = std::min(est.bond_period, 2.0 * std::numbers::pi * std::sqrt(0.25 * inertia / k_rot));
+  }
+
   est.limit = est.rayleigh;
   est.binding = "Rayleigh";
   if (est.hertz_contact < est.limit) {
@@ -49,6 +82,10 @@ TimeStepEstimate estimate_time_step(const Model& model, const State& state, doub
   if (est.spring_period < est.limit) {
     est.limit = est.spring_period;
     est.binding = "contact spring period";
+  }
+  if (est.bond_period < est.limit) {
+    est.limit = est.bond_period;
+    est.binding = "bond spring period";
   }
   return est;
 }
