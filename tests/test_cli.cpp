@@ -162,6 +162,30 @@ TEST_F(Cli, BadInputLeavesEarlierResultsUntouched) {
   EXPECT_EQ(slurp(dir / "res" / "summary.json"), before);
 }
 
+// A run stopped half way and resumed from its checkpoint ends in the very state of a run never
+// stopped (the summary's state hash covers every sphere's position, velocity and spin bits).
+TEST_F(Cli, ResumedRunIsBitIdentical) {
+  spit(dir / "tiny.toml", kValid);
+  auto hash = [&](const fs::path& res) {
+    const std::string summary = slurp(res / "summary.json");
+    const auto at = summary.find("\"state_hash\"");
+    return at == std::string::npos ? std::string("none") : summary.substr(at, 40);
+  };
+  ASSERT_EQ(wheatdem("run tiny.toml --out whole --quiet", dir).exit_code, 0);
+  ASSERT_EQ(wheatdem("run tiny.toml --out half --quiet --set simulation.duration=0.025 --checkpoint-every 0.01", dir)
+                .exit_code,
+            0);
+  ASSERT_TRUE(fs::exists(dir / "half" / "checkpoint.bin"));
+  const CliRun r = wheatdem("run tiny.toml --out rest --quiet --resume half/checkpoint.bin", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("resuming from half/checkpoint.bin"), std::string::npos) << r.output;
+  EXPECT_EQ(hash(dir / "rest"), hash(dir / "whole"));
+  EXPECT_NE(hash(dir / "half"), hash(dir / "whole"));
+  // A damaged checkpoint is bad input.
+  spit(dir / "junk.bin", "not a checkpoint");
+  EXPECT_EQ(wheatdem("run tiny.toml --out junk --quiet --resume junk.bin", dir).exit_code, 2);
+}
+
 TEST_F(Cli, ForcedTimeStepIsAccepted) {
   spit(dir / "tiny.toml", kValid);
   const CliRun r = wheatdem(

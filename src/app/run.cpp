@@ -13,6 +13,7 @@
 #include <fmt/core.h>
 
 #include "engine/step.hpp"
+#include "io/checkpoint.hpp"
 #include "io/csv.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
@@ -110,7 +111,9 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     ++frame;
   };
 
-  compute_forces(model, state);
+  // A resumed State holds the forces of its configuration: recomputing them would advance the
+  // contact history a second time and break bit-identical continuation.
+  if (!state.forces_ready) compute_forces(model, state);
   write_output();
   const bool tty = isatty(fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
@@ -119,7 +122,14 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   std::vector<io::BondFormation> formations = sc.bond_formations;
   std::stable_sort(formations.begin(), formations.end(),
                    [](const io::BondFormation& a, const io::BondFormation& b) { return a.time < b.time; });
-  for (std::int64_t k = 1; k <= total_steps; ++k) {
+  // A resumed run starts where its checkpoint stopped; formations before then have happened.
+  const std::int64_t first_step = state.step + 1;
+  while (next_formation < formations.size() && formations[next_formation].time < state.time - 0.5 * model.dt)
+    ++next_formation;
+  const std::int64_t checkpoint_every =
+      options.checkpoint_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(options.checkpoint_interval / model.dt))
+                                        : 0;
+  for (std::int64_t k = first_step; k <= total_steps; ++k) {
     // Bonds formed on a schedule: between steps, so that step() itself never changes shape.
     while (next_formation < formations.size() && formations[next_formation].time <= state.time + 0.5 * model.dt) {
       const io::BondFormation& f = formations[next_formation++];
@@ -136,10 +146,12 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
       break;
     }
     if (k % output_every == 0 || k == total_steps) write_output();
+    if (checkpoint_every > 0 && (k % checkpoint_every == 0 || k == total_steps))
+      io::write_checkpoint(staging / "checkpoint.bin", state);
     if (options.progress && (k & 63) == 0 && seconds_since(last_progress) > (tty ? 0.5 : 10.0)) {
       last_progress = std::chrono::steady_clock::now();
       const double wall = seconds_since(t0);
-      const double rate = static_cast<double>(k) / wall;
+      const double rate = static_cast<double>(k - first_step + 1) / wall;
       fmt::print(stderr, "{}t = {:.4g} / {:.4g} s  {:.0f} steps/s  {:.3g} sphere-steps/s  ETA {}  contacts {}{}",
                  tty ? "\r" : "", state.time, sc.duration, rate, rate * static_cast<double>(state.sphere_count()),
                  format_duration(static_cast<double>(total_steps - k) / rate), sphere_contact_count(state),
@@ -152,8 +164,8 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   report.steps = state.step;
   report.simulated_time = state.time;
   report.sphere_steps_per_s = report.wall_seconds > 0
-                                  ? static_cast<double>(state.step) * static_cast<double>(state.sphere_count()) /
-                                        report.wall_seconds
+                                  ? static_cast<double>(state.step - first_step + 1) *
+                                        static_cast<double>(state.sphere_count()) / report.wall_seconds
                                   : 0.0;
   csv.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);

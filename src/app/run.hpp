@@ -13,6 +13,8 @@ namespace wheatdem::app {
 struct RunOptions {
   std::filesystem::path out_dir;  // results folder; replaced only when the run succeeds
   bool progress = true;           // live progress line on stderr
+  double checkpoint_interval = 0.0;  // s of simulated time between checkpoints (0: none); the
+                                     // last one is always written at the end (checkpoint.bin)
 };
 
 struct RunReport {

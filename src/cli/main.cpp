@@ -13,6 +13,7 @@
 #include "app/bench.hpp"
 #include "app/run.hpp"
 #include "io/builtin_scenarios.hpp"
+#include "io/checkpoint.hpp"
 #include "io/scenario.hpp"
 
 namespace {
@@ -34,13 +35,23 @@ wheatdem::io::Scenario load(const std::string& what, const std::vector<std::stri
 }
 
 int run(const std::string& what, const std::vector<std::string>& overrides, std::string out, int threads,
-        bool progress) {
+        bool progress, double checkpoint_interval = 0.0, const std::string& resume = "") {
   wheatdem::io::Scenario sc = load(what, overrides);
+  if (!resume.empty()) {
+    // The scenario gives the Model; the checkpoint replaces the initial State.
+    try {
+      sc.state = wheatdem::io::read_checkpoint(resume, sc.model);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(e.what());
+    }
+    fmt::print("resuming from {} at t = {:.6g} s (step {})\n", resume, sc.state.time, sc.state.step);
+  }
   if (threads > 0) sc.threads = threads;
   if (out.empty()) out = "results/" + sc.name;
   wheatdem::app::RunOptions options;
   options.out_dir = out;
   options.progress = progress;
+  options.checkpoint_interval = checkpoint_interval;
   const wheatdem::app::RunReport report = wheatdem::app::run_scenario(sc, options);
   if (!report.ok) {
     fmt::print(stderr, "wheatdem: run failed: {}\n(partial results in {}; earlier results in {} untouched)\n",
@@ -68,6 +79,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", out, "results folder (default results/<name>)");
   run_cmd->add_option("--threads", threads, "OpenMP threads (default: the scenario's, else all cores)");
   run_cmd->add_flag("--quiet", quiet, "no progress line");
+  double checkpoint_interval = 0.0;
+  std::string resume;
+  run_cmd->add_option("--checkpoint-every", checkpoint_interval,
+                      "write <out>/checkpoint.bin every this many simulated seconds (and at the end)");
+  run_cmd->add_option("--resume", resume, "continue from a checkpoint.bin written by the same scenario");
 
   CLI::App* list_cmd = app.add_subcommand("scenarios", "list the built-in scenarios");
 
@@ -93,7 +109,7 @@ int main(int argc, char** argv) {
       for (const std::string& b : wheatdem::io::builtin_scenario_names()) fmt::print("{}\n", b);
       return 0;
     }
-    if (*run_cmd) return run(scenario, overrides, out, threads, !quiet);
+    if (*run_cmd) return run(scenario, overrides, out, threads, !quiet, checkpoint_interval, resume);
     return run("pour", {}, "", 0, true);  // the default job
   } catch (const wheatdem::io::ScenarioError& e) {
     fmt::print(stderr, "wheatdem: error: {}\n", e.what());
