@@ -219,6 +219,31 @@ TEST_F(Cli, BuiltinMeshDropRollsOffThePlate) {
   EXPECT_NEAR(json_number(summary, "potential_energy_J"), pe, 0.01 * std::fabs(pe)) << summary;
 }
 
+// The shipped bodies-and-bonds example: a bonded stalk of four internode bonds carrying two
+// rigid grains, dropped 10 mm onto a floor. The gentle landing breaks nothing, and the bond
+// frames and the break log are written.
+TEST_F(Cli, BondedGrainsExampleHoldsTogether) {
+  const CliRun r = wheatdem("run '" WHEATDEM_SOURCE_DIR "/examples/bonded_grains.toml' --out res --quiet", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = slurp(dir / "res" / "summary.json");
+  EXPECT_EQ(json_number(summary, "count"), 6) << summary;
+  EXPECT_EQ(json_number(summary, "broken"), 0) << summary;
+  EXPECT_TRUE(fs::exists(dir / "res" / "breaks.csv"));
+  EXPECT_TRUE(fs::exists(dir / "res" / "frames" / "bonds_00000.vtp"));
+  EXPECT_NE(r.output.find("bond spring period"), std::string::npos) << r.output;
+}
+
+// The bonded benchmarks run and report their figure (short windows: this checks the path).
+TEST_F(Cli, BondedBenchmarksRun) {
+  for (const char* problem : {"chains", "grains"}) {
+    const CliRun r = wheatdem(std::string("bench ") + problem + " --warm 2 --steps 5 --threads 1", dir);
+    ASSERT_EQ(r.exit_code, 0) << problem << ": " << r.output;
+    const auto at = r.output.rfind("sphere_steps_per_s=");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    EXPECT_GT(std::stod(r.output.substr(at + 19)), 0.0);
+  }
+}
+
 TEST_F(Cli, DefaultJobIsListed) {
   const CliRun r = wheatdem("scenarios", dir);
   EXPECT_EQ(r.exit_code, 0);
