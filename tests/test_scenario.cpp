@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "io/scenario.hpp"
 
 using namespace wheatdem;
@@ -22,27 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A folder of its own per test, removed afterwards.
-class ScratchDir {
+// A scratch folder per test, named for this file's tests.
+class ScratchDir : public testing_support::ScratchDir {
  public:
-  ScratchDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / (std::string("wheatdem_scn_") + info->test_suite_name() + "_" + info->name() +
-                                         "_" + std::to_string(static_cast<long>(::getpid())));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+  ScratchDir() : testing_support::ScratchDir("wheatdem_scn_") {}
 };
 
 void write_file(const fs::path& p, const std::string& text) {

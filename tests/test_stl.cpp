@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "io/stl.hpp"
 
 using namespace wheatdem;
@@ -19,26 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A folder of its own per test (tests may run in parallel processes), removed afterwards.
-class ScratchDir {
+// A scratch folder per test, named for this file's tests.
+class ScratchDir : public testing_support::ScratchDir {
  public:
-  ScratchDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / (std::string("wheatdem_stl_") + info->test_suite_name() + "_" + info->name() +
-                                         "_" + std::to_string(static_cast<long>(::getpid())));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
+  ScratchDir() : testing_support::ScratchDir("wheatdem_stl_") {}
 };
 
 using FloatTriangle = std::array<std::array<float, 3>, 3>;
