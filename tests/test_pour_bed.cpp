@@ -25,8 +25,8 @@ TEST(PourBed, TwentyThousandSpheresComeToRest) {
   ASSERT_TRUE(s.status.ok());
 
   // At rest: the rms speed is below 2 mm/s, 0.2 % of the ~1.2 m/s at which the top layer lands
-  // (a dense elastic bed never stops ringing entirely; LIGGGHTS' settled bed of this problem
-  // holds 2.1e-7 J, an rms speed of 1.1 mm/s).
+  // (a dense elastic bed never stops ringing entirely: started from LIGGGHTS' settled bed of
+  // this problem, wheatdem's bed still holds 2.1e-7 J after 6,000 steps, an rms speed of 1.1 mm/s).
   const double ke = translational_kinetic_energy(s) + rotational_kinetic_energy(s);
   const double ke_bound = 20000 * 0.5 * mass * 2e-3 * 2e-3;
   EXPECT_LT(ke, ke_bound) << "bed still moving";

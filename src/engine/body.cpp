@@ -289,6 +289,12 @@ inline void place_members(State& s, std::int32_t b) {
 
 }  // namespace
 
+// Velocity Verlet's half kick of one body: momentum and angular momentum over h = dt/2.
+inline void half_kick(BodyState& bs, std::int64_t b, double h) {
+  bs.velocity[b] += (h * bs.inv_mass[b]) * bs.force[b];
+  bs.angular_momentum[b] += h * bs.torque[b];
+}
+
 void place_body_spheres(State& s) {
   for (std::int32_t b = 0; b < static_cast<std::int32_t>(s.bodies.count()); ++b) place_members(s, b);
 }
@@ -299,8 +305,7 @@ void body_kick_drift(double dt, State& s) {
   const double h = 0.5 * dt;
 #pragma omp parallel for schedule(static) if (nb > kParallelMinSpheres / 8)
   for (std::int64_t b = 0; b < nb; ++b) {
-    bs.velocity[b] += (h * bs.inv_mass[b]) * bs.force[b];
-    bs.angular_momentum[b] += h * bs.torque[b];
+    half_kick(bs, b, h);
     bs.position[b] += dt * bs.velocity[b];
     bs.orientation[b] = free_rotor_step(bs.orientation[b], bs.angular_momentum[b], bs.inv_inertia[b], dt);
     bs.omega[b] = body_angular_velocity(bs.orientation[b], bs.angular_momentum[b], bs.inv_inertia[b]);
@@ -334,8 +339,7 @@ void body_kick(double dt, State& s) {
   const double h = 0.5 * dt;
 #pragma omp parallel for schedule(static) if (nb > kParallelMinSpheres / 8)
   for (std::int64_t b = 0; b < nb; ++b) {
-    bs.velocity[b] += (h * bs.inv_mass[b]) * bs.force[b];
-    bs.angular_momentum[b] += h * bs.torque[b];
+    half_kick(bs, b, h);
     bs.omega[b] = body_angular_velocity(bs.orientation[b], bs.angular_momentum[b], bs.inv_inertia[b]);
     const Vec3 x = bs.position[b], v = bs.velocity[b], w = bs.omega[b];
     for (std::int32_t k = bs.sphere_start[b]; k < bs.sphere_start[b + 1]; ++k) {
