@@ -25,9 +25,9 @@ if(WHEATDEM_NATIVE)
   list(APPEND WHEATDEM_OPT -march=native)
 endif()
 
-# The library: math -> engine -> wheat -> io, one folder per layer (see docs/architecture.md).
+# The library: math -> engine -> geometry -> wheat -> io, one folder per layer (see docs/architecture.md).
 file(GLOB WHEATDEM_LIB_SOURCES CONFIGURE_DEPENDS
-  src/math/*.cpp src/engine/*.cpp src/wheat/*.cpp src/io/*.cpp src/app/*.cpp)
+  src/math/*.cpp src/engine/*.cpp src/geometry/*.cpp src/wheat/*.cpp src/io/*.cpp src/app/*.cpp)
 add_library(wheatdem_core STATIC ${WHEATDEM_LIB_SOURCES})
 target_include_directories(wheatdem_core PUBLIC src)
 target_compile_options(wheatdem_core PRIVATE ${WHEATDEM_WARNINGS} ${WHEATDEM_OPT})

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/bench.hpp"
+#include "app/mesh_tool.hpp"
 #include "app/run.hpp"
 #include "io/builtin_scenarios.hpp"
 #include "io/checkpoint.hpp"
@@ -95,6 +96,15 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--steps", bench.timed_steps, "timed steps (default 5000)");
   bench_cmd->add_option("--warm", bench.warm_steps, "untimed steps before timing (default 1000)");
 
+  wheatdem::app::MeshToolOptions mesh_tool;
+  CLI::App* mesh_cmd =
+      app.add_subcommand("mesh", "write a generated machine part as STL (wheatdem mesh --list: the generators)");
+  mesh_cmd->add_option("generator", mesh_tool.generator, "plate, box, cylinder, drum, concave, cover, knife, ledger");
+  mesh_cmd->add_option("--set", mesh_tool.dimensions, "a dimension: --set tip_radius=0.15 (repeatable)");
+  mesh_cmd->add_option("--out", mesh_tool.out, "STL file to write");
+  mesh_cmd->add_flag("--binary", mesh_tool.binary, "binary STL (default ASCII, exact to the last bit)");
+  mesh_cmd->add_flag("--list", mesh_tool.list, "list the generators (or the one named) and their dimensions");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -103,6 +113,10 @@ int main(int argc, char** argv) {
   try {
     if (*bench_cmd) {
       wheatdem::app::run_bench(bench);
+      return 0;
+    }
+    if (*mesh_cmd) {
+      fmt::print("{}", wheatdem::app::run_mesh_tool(mesh_tool));
       return 0;
     }
     if (*list_cmd) {

@@ -19,6 +19,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "io/scenario_generators.hpp"
 #include "io/toml_reader.hpp"
 
 namespace wheatdem::io {
@@ -517,7 +518,8 @@ const std::vector<std::string> kPairDefaultKeys = {"friction", "rolling_friction
 const std::vector<std::string> kPairKeys = {"materials", "friction", "rolling_friction", "restitution"};
 const std::vector<std::string> kPlaneKeys = {"name", "point", "normal", "material"};
 const std::vector<std::string> kMeshKeys = {"name",     "file",  "vertices",   "triangles",
-                                            "material", "scale", "rotate_deg", "translate"};
+                                            "material", "scale", "rotate_deg", "translate",
+                                            "generator", "dimensions"};  // the last two: scenario_generators.cpp
 
 // For a key written at the top level that belongs inside a table ("duration" for
 // "simulation.duration"): say where it goes.
@@ -666,10 +668,18 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
     const bool inline_geometry = r.has("vertices") || r.has("triangles");
     if (r.has("file") && inline_geometry)
       r.fail(r.has("vertices") ? "vertices" : "triangles", "give either file or vertices and triangles, not both");
+    if (r.has("generator") && (r.has("file") || inline_geometry))
+      r.fail("generator", "give one of file, vertices and triangles, or generator");
+    if (r.has("dimensions") && !r.has("generator"))
+      r.fail("dimensions", "dimensions belong to a generated part: add generator = \"NAME\" (see docs/geometry.md)");
     int dropped = 0;
     TriangleMesh mesh;
     std::string origin;  // for the warning: the STL path, or "inline"
-    if (inline_geometry) {
+    if (r.has("generator")) {
+      mesh = read_generated_mesh(ctx, r, scale, rotate_deg, translate, dropped);
+      origin = "generator '" + mesh.name + "'";
+      mesh.name = r.optional_string("name").value_or(mesh.name);
+    } else if (inline_geometry) {
       mesh = read_inline_mesh(r, scale, rotate_deg, translate, dropped);
       mesh.name = r.optional_string("name").value_or(fmt::format("mesh{}", i));
       origin = "inline geometry";

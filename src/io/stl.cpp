@@ -279,7 +279,10 @@ TriangleMesh read_stl(const std::filesystem::path& file, double scale, const Vec
     fail(file, fmt::format("scale must be a finite number > 0, not {}", scale));
 
   std::vector<RawTriangle> raw;
-  const bool looks_ascii = starts_with_solid(bytes);
+  // Text editors on some systems put a UTF-8 byte-order mark before "solid".
+  std::string_view text = bytes;
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  const bool looks_ascii = starts_with_solid(text);
   bool parsed = false;
   std::string binary_problem;
   if (bytes.size() >= kPreambleBytes) {
@@ -294,8 +297,8 @@ TriangleMesh read_stl(const std::filesystem::path& file, double scale, const Vec
       else
         binary_problem = *err;
     } else {
-      binary_problem = fmt::format("its header counts {} triangles, which need {} bytes, but the file has {} bytes", n,
-                                   expected, bytes.size());
+      binary_problem = fmt::format("its header counts {} triangle{}, which need{} {} bytes, but the file has {} bytes",
+                                   n, n == 1 ? "" : "s", n == 1 ? "s" : "", expected, bytes.size());
     }
   } else {
     binary_problem =
@@ -305,7 +308,7 @@ TriangleMesh read_stl(const std::filesystem::path& file, double scale, const Vec
     if (!looks_ascii)
       fail(file, "not an ASCII STL (no 'solid' at the start) and not a valid binary STL: " + binary_problem +
                      " (truncated or corrupt?)");
-    if (auto err = parse_ascii(bytes, raw))
+    if (auto err = parse_ascii(text, raw))
       fail(file, "invalid ASCII STL, " + *err + "; nor is it a binary STL: " + binary_problem);
   }
 
@@ -352,6 +355,39 @@ void write_stl_ascii(const std::filesystem::path& file, const TriangleMesh& mesh
   std::ofstream os(file, std::ios::binary | std::ios::trunc);
   if (!os) fail(file, "cannot open STL file for writing");
   os.write(text.data(), static_cast<std::streamsize>(text.size()));
+  os.close();
+  if (!os) fail(file, "write error");
+}
+
+void write_stl_binary(const std::filesystem::path& file, const TriangleMesh& mesh) {
+  if (mesh.triangles.size() > 0xFFFFFFFFull) fail(file, "too many triangles for a binary STL (at most 2^32 - 1)");
+  std::string bytes(kPreambleBytes + kTriangleBytes * mesh.triangles.size(), '\0');
+  const std::string header = "wheatdem " + (mesh.name.empty() ? std::string("mesh") : mesh.name);
+  // A binary header must not start with "solid": some readers would take the file for ASCII.
+  std::copy_n(header.begin(), std::min(header.size(), kHeaderBytes), bytes.begin());
+  auto put_u32 = [&](std::size_t at, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) bytes[at + static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xFFu);
+  };
+  auto put_vec = [&](std::size_t at, const Vec3& v) {
+    for (int k = 0; k < 3; ++k)
+      put_u32(at + 4 * static_cast<std::size_t>(k), std::bit_cast<std::uint32_t>(static_cast<float>(v[k])));
+  };
+  put_u32(kHeaderBytes, static_cast<std::uint32_t>(mesh.triangles.size()));
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3& a = mesh.vertices[static_cast<std::size_t>(tri[0])];
+    const Vec3& b = mesh.vertices[static_cast<std::size_t>(tri[1])];
+    const Vec3& c = mesh.vertices[static_cast<std::size_t>(tri[2])];
+    const std::size_t rec = kPreambleBytes + t * kTriangleBytes;
+    put_vec(rec, normalized(cross(b - a, c - a)));
+    put_vec(rec + 12, a);
+    put_vec(rec + 24, b);
+    put_vec(rec + 36, c);
+    // The 2-byte attribute count stays 0.
+  }
+  std::ofstream os(file, std::ios::binary | std::ios::trunc);
+  if (!os) fail(file, "cannot open STL file for writing");
+  os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   os.close();
   if (!os) fail(file, "write error");
 }

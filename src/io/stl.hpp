@@ -51,4 +51,10 @@ TriangleMesh make_mesh(const std::vector<Vec3>& vertices, const std::vector<std:
 // back the same vertices bit for bit. Throws ScenarioError if the file cannot be written.
 void write_stl_ascii(const std::filesystem::path& file, const TriangleMesh& mesh);
 
+// Writes the mesh as binary STL (little-endian float32, as the format fixes it): a fifth of the
+// ASCII size, with vertices rounded to float (about 6e-8 relative). The header holds the
+// mesh's name. Throws ScenarioError if the file cannot be written, or for more triangles than
+// the format's 32-bit count holds.
+void write_stl_binary(const std::filesystem::path& file, const TriangleMesh& mesh);
+
 }  // namespace wheatdem::io
