@@ -918,3 +918,22 @@ TEST(GeneratorCli, BadDimensionsExitWithTwo) {
   EXPECT_EQ(run_wheatdem("mesh drum", dir.path()).exit_code, 2);  // no --out
   EXPECT_FALSE(fs::exists(dir / "x.stl"));
 }
+
+// docs/geometry.md documents every dimension with its unit and default; this keeps the page
+// and the catalogue from drifting apart.
+TEST(GeneratorDocs, EveryDimensionIsDocumentedWithItsDefault) {
+  const std::string doc = slurp(fs::path(WHEATDEM_SOURCE_DIR) / "docs" / "geometry.md");
+  ASSERT_FALSE(doc.empty());
+  // The tables come in the catalogue's order, each listing its dimensions in order: a cursor
+  // walks through them, so each row is found in its own generator's table.
+  std::size_t cursor = 0;
+  for (const GeneratorInfo& g : generator_catalogue()) {
+    for (const DimensionInfo& d : g.dimensions) {
+      const std::string row = fmt::format("| `{}` | {} | {} |", d.name, d.unit.empty() ? "-" : d.unit,
+                                          format_dimension_value(d.default_value));
+      const std::size_t at = doc.find(row, cursor);
+      EXPECT_NE(at, std::string::npos) << g.name << ": " << row;
+      if (at != std::string::npos) cursor = at + row.size();
+    }
+  }
+}

@@ -121,7 +121,7 @@ struct ConcaveDimensions {
   double bar_gap = 0.015;       // m, aperture across the bars
   double rib_width = 0.005;     // m, axial
   double rib_thickness = 0.02;  // m, radial
-  double rib_gap = 0.05;        // m, aperture along the axis
+  double rib_gap = 0.0545;      // m, aperture along the axis (11 ribs span the 0.6 m exactly)
   int segments = kDefaultCircleSegments;  // sides per full circle for the ribs' arcs
 };
 TriangleMesh make_concave(const ConcaveDimensions& d);
