@@ -798,7 +798,7 @@ TEST(GeneratorScenario, BadDimensionsGiveFileLineKey) {
     const auto e = load_error(replaced(kScenario, "rows = 4", "rows = 0"));
     EXPECT_EQ(e.key, "mesh.0.dimensions.rows");
     EXPECT_EQ(e.line, 17);
-    EXPECT_NE(std::string(e.what()).find("gen.toml:17:8: key 'mesh.0.dimensions.rows': expected an integer in [1, 360], found 0"),
+    EXPECT_NE(std::string(e.what()).find("gen.toml:17:8: key 'mesh.0.dimensions.rows': expected an integer in [1, 100], found 0"),
               std::string::npos)
         << e.what();
   }
@@ -935,5 +935,15 @@ TEST(GeneratorDocs, EveryDimensionIsDocumentedWithItsDefault) {
       EXPECT_NE(at, std::string::npos) << g.name << ": " << row;
       if (at != std::string::npos) cursor = at + row.size();
     }
+  }
+}
+
+TEST(GeneratorGeometry, DimensionsThatWouldFillMemoryAreRefused) {
+  // A bar width and gap in m where mm were meant would ask for ~10^7 bars.
+  try {
+    generate("concave", {{"bar_width", 1e-7}, {"bar_gap", 1e-7}});
+    ADD_FAILURE() << "no error";
+  } catch (const GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 5000000"), std::string::npos) << e.what();
   }
 }

@@ -177,8 +177,8 @@ const std::vector<Field<CylinderDimensions>>& cylinder_fields() {
       number<D>("radius", &D::radius, "m", "axis to the vertices", 0.0, true),
       number<D>("length", &D::length, "m", "along y, from y = 0", 0.0, true),
       flag<D>("capped", &D::capped, "close both ends with flat discs"),
-      integer<D>("segments", &D::segments, "sides of the polygon", 3, 4096),
-      integer<D>("axial_segments", &D::axial_segments, "rings of quads along the axis", 1, 10000),
+      integer<D>("segments", &D::segments, "sides of the polygon", 3, 1024),
+      integer<D>("axial_segments", &D::axial_segments, "rings of quads along the axis", 1, 1000),
   };
   return f;
 }
@@ -189,16 +189,16 @@ const std::vector<Field<DrumDimensions>>& drum_fields() {
       number<D>("tip_radius", &D::tip_radius, "m", "axis to the tooth tips", 0.0, true),
       number<D>("core_radius", &D::core_radius, "m", "the drum tube", 0.0, true),
       number<D>("length", &D::length, "m", "along y, from y = 0", 0.0, true),
-      integer<D>("rows", &D::rows, "rows of teeth round the drum", 1, 360),
-      integer<D>("teeth_per_row", &D::teeth_per_row, "teeth in each row", 1, 10000),
+      integer<D>("rows", &D::rows, "rows of teeth round the drum", 1, 100),
+      integer<D>("teeth_per_row", &D::teeth_per_row, "teeth in each row", 1, 1000),
       flag<D>("staggered", &D::staggered, "shift row k by k/rows of the tooth spacing (teeth on helices)"),
       number<D>("end_margin", &D::end_margin, "m", "from each end to the teeth's zone", 0.0, false),
       choice<D, ToothShape>("tooth", &D::tooth, "round rods or square spike teeth",
                             {{"rod", ToothShape::kRod}, {"spike", ToothShape::kSpike}}),
       number<D>("tooth_width", &D::tooth_width, "m", "rod diameter, or side of a spike's square base", 0.0, true),
       number<D>("spike_tip_width", &D::spike_tip_width, "m", "side of a spike's square tip (0: pointed)", 0.0, false),
-      integer<D>("tooth_segments", &D::tooth_segments, "sides of a rod's cross-section", 3, 256),
-      integer<D>("segments", &D::segments, "sides of the core's polygon", 8, 4096),
+      integer<D>("tooth_segments", &D::tooth_segments, "sides of a rod's cross-section", 3, 64),
+      integer<D>("segments", &D::segments, "sides of the core's polygon", 8, 1024),
   };
   return f;
 }
@@ -215,7 +215,7 @@ const std::vector<Field<ConcaveDimensions>>& concave_fields() {
       number<D>("rib_width", &D::rib_width, "m", "transverse rib, axial", 0.0, true),
       number<D>("rib_thickness", &D::rib_thickness, "m", "transverse rib, radial", 0.0, true),
       number<D>("rib_gap", &D::rib_gap, "m", "aperture between the ribs, axial", 0.0, true),
-      integer<D>("segments", &D::segments, "sides per full circle for the ribs", 8, 4096),
+      integer<D>("segments", &D::segments, "sides per full circle for the ribs", 8, 1024),
   };
   return f;
 }
@@ -226,11 +226,11 @@ const std::vector<Field<CoverDimensions>>& cover_fields() {
       number<D>("radius", &D::radius, "m", "axis to the shell", 0.0, true),
       number<D>("length", &D::length, "m", "along y, from y = 0", 0.0, true),
       number<D>("wrap_deg", &D::wrap_deg, "deg", "arc centred on +z", 0.0, true, 360.0),
-      integer<D>("vane_count", &D::vane_count, "helical guide vanes, evenly spaced along y", 0, 1000),
+      integer<D>("vane_count", &D::vane_count, "helical guide vanes, evenly spaced along y", 0, 100),
       number<D>("vane_pitch", &D::vane_pitch, "m", "axial advance per turn; > 0 right-handed about +y", -kInf, false),
       number<D>("vane_height", &D::vane_height, "m", "radial, inwards from the shell", 0.0, true),
-      integer<D>("segments", &D::segments, "sides per full circle", 8, 4096),
-      integer<D>("axial_segments", &D::axial_segments, "rings of quads along the shell", 1, 10000),
+      integer<D>("segments", &D::segments, "sides per full circle", 8, 1024),
+      integer<D>("axial_segments", &D::axial_segments, "rings of quads along the shell", 1, 1000),
   };
   return f;
 }
@@ -287,7 +287,11 @@ std::vector<std::array<double, 2>> right_edge(const ToothOutline& t, const char*
     const double edge = std::hypot(ex, ey);
     const double ux = ex / edge, uy = ey / edge;
     const double nx = -uy, ny = ux;  // left of base -> tip: into the tooth
-    const int notches = static_cast<int>(std::floor(edge / t.serration_pitch + 1e-9));
+    const double fit = std::floor(edge / t.serration_pitch + 1e-9);
+    if (fit > 100000.0)
+      misfit(pitch_name, "edge_angle_deg",
+             fmt::format("{} m would cut {:.0f} notches into each edge (at most 100000)", t.serration_pitch, fit));
+    const int notches = static_cast<int>(fit);
     if (notches < 1)
       misfit(pitch_name, "edge_angle_deg", fmt::format("{} m is longer than the cutting edge ({:.6g} m): no notch fits",
                                      t.serration_pitch, edge));

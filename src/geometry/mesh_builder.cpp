@@ -1,5 +1,7 @@
 #include "geometry/mesh_builder.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -9,14 +11,26 @@
 #include <stdexcept>
 #include <utility>
 
+#include "geometry/generators.hpp"  // GeometryError
+
 namespace wheatdem::geometry {
 
 std::int32_t MeshBuilder::vertex(const Vec3& p) {
+  if (vertices_.size() >= kMaxTriangles)
+    throw GeometryError("", fmt::format("the part would have more than {} vertices: lower its resolution "
+                                        "(segments) or its counts",
+                                        kMaxTriangles));
   vertices_.push_back(p);
   return static_cast<std::int32_t>(vertices_.size()) - 1;
 }
 
-void MeshBuilder::triangle(std::int32_t a, std::int32_t b, std::int32_t c) { triangles_.push_back({a, b, c}); }
+void MeshBuilder::triangle(std::int32_t a, std::int32_t b, std::int32_t c) {
+  if (triangles_.size() >= kMaxTriangles)
+    throw GeometryError("", fmt::format("the part would have more than {} triangles: lower its resolution "
+                                        "(segments) or its counts",
+                                        kMaxTriangles));
+  triangles_.push_back({a, b, c});
+}
 
 void MeshBuilder::quad(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) {
   triangle(a, b, c);

@@ -22,9 +22,14 @@ namespace wheatdem::geometry {
 // Accumulates vertices and triangles. Pieces are added between begin_piece() and one of the
 // end_* calls; a closed piece is turned outward as a whole (its triangles reversed if its
 // signed volume comes out negative), so that the winding of every closed part is right by
-// construction, whatever the order its faces were written in.
+// construction, whatever the order its faces were written in. Throws GeometryError past
+// kMaxTriangles triangles or vertices.
 class MeshBuilder {
  public:
+  // A guard against dimensions that would fill memory (a pitch in m where mm was meant): far
+  // above any machine part (the default drum has 1,792), far below trouble.
+  static constexpr std::size_t kMaxTriangles = 5'000'000;
+
   std::int32_t vertex(const Vec3& p);
   void triangle(std::int32_t a, std::int32_t b, std::int32_t c);
   // (a, b, c), (a, c, d): counter-clockwise seen from the side the normal points to.
