@@ -15,6 +15,7 @@
 #include "engine/state.hpp"
 #include "engine/step.hpp"
 #include "app/problems.hpp"
+#include "io/stl.hpp"
 
 namespace wheatdem::app {
 namespace {
@@ -78,10 +79,71 @@ BenchResult run_built(const BenchOptions& o, const Model& model, State s) {
 
 }  // namespace
 
+// drum (issue 5): spheres settled in the static drum (read, or a lattice settled here), then the
+// drum turns at 60 rpm from t = 0: --warm steps of spin-up, then the timed window, at the
+// peers' step.
+BenchResult run_drum(const BenchOptions& o) {
+  BenchResult r;
+  r.threads = omp_get_max_threads();
+  TriangleMesh drum;
+  if (!o.mesh_file.empty()) {
+    try {
+      drum = io::read_stl(o.mesh_file);
+    } catch (const io::ScenarioError& e) {
+      throw std::invalid_argument(e.what());
+    }
+  }
+  const Model model = drum_model(2e-6, drum);
+  State s;
+  if (o.from_file.empty()) {
+    if (o.spheres <= 0) throw std::invalid_argument(fmt::format("--spheres must be positive, got {}", o.spheres));
+    s = drum_lattice(o.spheres);
+    // Settle in the drum held still, at 4x the step (as settle does; 0.34 of the Rayleigh time).
+    Model still = drum_model(8e-6, drum);
+    still.meshes[0].kinematics.motions.clear();
+    const std::int64_t settle_steps = static_cast<std::int64_t>(o.settle_time / still.dt + 0.5);
+    fmt::print("drum: {} spheres, settling {} s in the still drum at dt = {} s ({} steps, untimed)\n",
+               s.sphere_count(), o.settle_time, still.dt, settle_steps);
+    std::fflush(stdout);
+    run_steps(still, s, settle_steps);
+    for (Vec3& v : s.velocity) v = Vec3{};  // from rest, as the peers' start
+    for (Vec3& w : s.omega) w = Vec3{};
+  } else {
+    s = read_spheres(o.from_file);
+    fmt::print("drum: {} spheres read from {}\n", s.sphere_count(), o.from_file);
+  }
+  s.time = 0.0;
+  s.step = 0;
+  s.forces_ready = false;
+  fmt::print("drum: mesh of {} triangles{}, 60 rpm about +y; {} spin-up + {} timed steps at dt = {} s\n",
+             model.meshes[0].triangles.size(), o.mesh_file.empty() ? " (built in)" : " from " + o.mesh_file,
+             o.warm_steps, o.timed_steps, model.dt);
+  std::fflush(stdout);
+  run_steps(model, s, o.warm_steps);
+  const std::int64_t builds0 = s.neighbours.builds;
+  const auto t0 = std::chrono::steady_clock::now();
+  run_steps(model, s, o.timed_steps);
+  r.wall_seconds = seconds_since(t0);
+  r.spheres = static_cast<std::int64_t>(s.sphere_count());
+  r.timed_steps = o.timed_steps;
+  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(r.timed_steps) / r.wall_seconds;
+  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
+  r.neighbour_builds = s.neighbours.builds - builds0;
+  const MeshLoad load = s.mesh_load.empty() ? MeshLoad{} : s.mesh_load[0];
+  fmt::print("drum: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} ke={:.3e} J "
+             "drum_torque_y={:.4g} N m overflow={}\n",
+             r.threads, r.timed_steps, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
+             r.neighbour_builds, translational_kinetic_energy(s), load.torque.y, s.status.wall_slots_overflow);
+  fmt::print("sphere_steps_per_s={:.6g}\n", r.sphere_steps_per_s);
+  return r;
+}
+
 BenchResult run_bench(const BenchOptions& o) {
-  if (o.problem != "settle" && o.problem != "chains" && o.problem != "grains")
-    throw std::invalid_argument(fmt::format("unknown benchmark '{}' (known: settle, chains, grains)", o.problem));
+  if (o.problem != "settle" && o.problem != "chains" && o.problem != "grains" && o.problem != "drum")
+    throw std::invalid_argument(fmt::format("unknown benchmark '{}' (known: settle, chains, grains, drum)", o.problem));
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  if (o.problem == "drum") return run_drum(o);
+  if (!o.mesh_file.empty()) throw std::invalid_argument("--mesh is for the drum benchmark only");
   if (o.problem == "chains") {
     const Model model = chains_model(2e-6);
     return run_built(o, model, chains_state(model));

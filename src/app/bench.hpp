@@ -9,12 +9,14 @@
 namespace wheatdem::app {
 
 struct BenchOptions {
-  std::string problem = "settle";  // settle, chains, grains
+  std::string problem = "settle";  // settle, chains, grains, drum
   int threads = 0;                 // 0 = OpenMP default
   std::string from_file;           // optional "x y z r" per line start state
   std::int64_t warm_steps = 1000;  // untimed steps before the timed window
   std::int64_t timed_steps = 5000;
   double settle_time = 0.2;        // s simulated to settle the lattice when no --from is given
+  std::string mesh_file;           // drum: STL replacing the built-in drum mesh (m)
+  int spheres = 20000;             // drum: spheres in the built-in fill (without --from)
 };
 
 struct BenchResult {

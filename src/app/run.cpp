@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +14,8 @@
 
 #include <fmt/core.h>
 
+#include "app/peaks.hpp"
+#include "engine/kinematics.hpp"
 #include "engine/step.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv.hpp"
@@ -72,19 +76,51 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   // Static geometry: one file per wall, referenced by every time step of the series.
   std::vector<io::PvdEntry> pvd;
   std::vector<std::string> wall_files;
+  std::vector<int> moving_mesh_of_wall;  // per wall file: the mesh written anew each frame, or -1
   if (sc.output.vtk) {
     const double half = plane_display_half_extent(state);
     for (std::size_t p = 0; p < model.planes.size(); ++p) {
       const std::string f = fmt::format("frames/plane_{}.vtp", p);
       io::write_plane_vtp(staging / f, model.planes[p], half);
       wall_files.push_back(f);
+      moving_mesh_of_wall.push_back(-1);
     }
     for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+      const bool moves = model.meshes[m].kinematics.moves();
       const std::string f = fmt::format("frames/mesh_{}.vtp", m);
-      io::write_mesh_vtp(staging / f, model.meshes[m]);
+      if (!moves) io::write_mesh_vtp(staging / f, model.meshes[m]);
       wall_files.push_back(f);
+      moving_mesh_of_wall.push_back(moves ? static_cast<int>(m) : -1);
     }
   }
+  // Force sensors (TriangleMesh::record_force): one row per recorded mesh at its cadence, and
+  // the F_x series kept for the peaks in summary.json.
+  std::vector<std::size_t> sensed;
+  std::vector<std::int64_t> sensor_every;
+  for (std::size_t m = 0; m < model.meshes.size(); ++m)
+    if (model.meshes[m].record_force) {
+      sensed.push_back(m);
+      sensor_every.push_back(std::max<std::int64_t>(1, std::llround(model.meshes[m].force_interval / model.dt)));
+    }
+  std::optional<io::CsvWriter> force_csv;
+  std::vector<std::vector<double>> sensor_time(sensed.size()), sensor_fx(sensed.size());
+  std::vector<std::array<double, 6>> sensor_max_abs(sensed.size(), std::array<double, 6>{});
+  if (!sensed.empty())
+    force_csv.emplace(staging / "mesh_forces.csv", std::vector<std::string>{"time_s", "mesh", "fx_N", "fy_N", "fz_N",
+                                                                            "tx_Nm", "ty_Nm", "tz_Nm"});
+  auto record_forces = [&](std::int64_t k, bool last) {
+    for (std::size_t q = 0; q < sensed.size(); ++q) {
+      if (k % sensor_every[q] != 0 && !last) continue;
+      const std::size_t m = sensed[q];
+      const MeshLoad load = m < state.mesh_load.size() ? state.mesh_load[m] : MeshLoad{};
+      const double row[] = {state.time,        static_cast<double>(m), load.force.x,  load.force.y,
+                            load.force.z,      load.torque.x,          load.torque.y, load.torque.z};
+      force_csv->row(row);
+      sensor_time[q].push_back(state.time);
+      sensor_fx[q].push_back(load.force.x);
+      for (int c = 0; c < 6; ++c) sensor_max_abs[q][c] = std::max(sensor_max_abs[q][c], std::fabs(row[2 + c]));
+    }
+  };
   io::CsvWriter csv(staging / "timeseries.csv",
                     {"time_s", "kinetic_energy_J", "rotational_energy_J", "potential_energy_J", "sphere_contacts",
                      "wall_contacts", "neighbour_builds"});
@@ -102,7 +138,19 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame);
     io::write_spheres_vtp(staging / f, state);
     pvd.push_back({state.time, 0, f});
-    for (std::size_t w = 0; w < wall_files.size(); ++w) pvd.push_back({state.time, static_cast<int>(w + 1), wall_files[w]});
+    for (std::size_t w = 0; w < wall_files.size(); ++w) {
+      std::string wf = wall_files[w];
+      if (const int m = moving_mesh_of_wall[w]; m >= 0) {
+        // A moving mesh: its vertices where they are now, one file a frame.
+        wf = fmt::format("frames/mesh_{}_{:05d}.vtp", m, frame);
+        const TriangleMesh& mesh = model.meshes[static_cast<std::size_t>(m)];
+        const MeshPose pose = static_cast<std::size_t>(m) < state.mesh_pose.size()
+                                  ? state.mesh_pose[static_cast<std::size_t>(m)]
+                                  : mesh_pose_at(mesh.kinematics, state.time);
+        io::write_mesh_vtp(staging / wf, mesh, posed_vertices(mesh.vertices, pose));
+      }
+      pvd.push_back({state.time, static_cast<int>(w + 1), wf});
+    }
     if (state.bonds.count() > 0) {
       const std::string fb = fmt::format("frames/bonds_{:05d}.vtp", frame);
       io::write_bonds_vtp(staging / fb, model, state);
@@ -115,6 +163,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   // contact history a second time and break bit-identical continuation.
   if (!state.forces_ready) compute_forces(model, state);
   write_output();
+  if (!sensed.empty()) record_forces(state.step, false);
   const bool tty = isatty(fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
   auto last_progress = t0;
@@ -146,6 +195,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
       break;
     }
     if (k % output_every == 0 || k == total_steps) write_output();
+    if (!sensed.empty()) record_forces(k, k == total_steps);
     if (checkpoint_every > 0 && (k % checkpoint_every == 0 || k == total_steps))
       io::write_checkpoint(staging / "checkpoint.bin", state);
     if (options.progress && (k & 63) == 0 && seconds_since(last_progress) > (tty ? 0.5 : 10.0)) {
@@ -168,6 +218,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                                         static_cast<double>(state.sphere_count()) / report.wall_seconds
                                   : 0.0;
   csv.flush();
+  if (force_csv) force_csv->flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
 
   // Every bond break, in the order they happened (SPEC 1.3).
@@ -226,6 +277,32 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     summary["bonds"] = std::move(bonds);
   }
   summary["frames"] = static_cast<std::int64_t>(frame);
+  if (!sensed.empty()) {
+    // Per recorded mesh: the largest |component| seen and the largest |F_x| peaks (app/peaks.hpp).
+    io::Json sensors = io::Json::array();
+    static constexpr const char* kNames[6] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"};
+    for (std::size_t q = 0; q < sensed.size(); ++q) {
+      const TriangleMesh& mesh = model.meshes[sensed[q]];
+      io::Json j = io::Json::object();
+      j["mesh"] = static_cast<std::int64_t>(sensed[q]);
+      j["name"] = mesh.name;
+      j["rows"] = static_cast<std::int64_t>(sensor_time[q].size());
+      io::Json max_abs = io::Json::object();
+      for (int c = 0; c < 6; ++c) max_abs[kNames[c]] = sensor_max_abs[q][c];
+      j["max_abs"] = std::move(max_abs);
+      io::Json peaks = io::Json::array();
+      for (const SeriesPeak& p :
+           find_peaks(sensor_time[q], sensor_fx[q], mesh.force_peak_count, mesh.force_peak_separation)) {
+        io::Json e = io::Json::object();
+        e["time_s"] = p.time;
+        e["fx_N"] = p.value;
+        peaks.push_back(std::move(e));
+      }
+      j["fx_peaks"] = std::move(peaks);
+      sensors.push_back(std::move(j));
+    }
+    summary["mesh_forces"] = std::move(sensors);
+  }
   io::write_text_file_atomic(staging / "summary.json", summary.dump(2) + "\n");
 
   fmt::print("{} steps, {:.4g} s simulated in {:.3g} s wall: {:.3g} sphere-steps/s\n", report.steps,
@@ -241,7 +318,8 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   fs::rename(staging, out);
   fs::remove_all(old, ec);
   report.out_dir = out;
-  fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", out.string(), sc.output.vtk ? ", frames.pvd" : "");
+  fmt::print("results in {}/ (summary.json, timeseries.csv{}{})\n", out.string(), sensed.empty() ? "" : ", mesh_forces.csv",
+             sc.output.vtk ? ", frames.pvd" : "");
   return report;
 }
 

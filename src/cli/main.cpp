@@ -89,11 +89,14 @@ int main(int argc, char** argv) {
 
   wheatdem::app::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "time a benchmark problem; last line sphere_steps_per_s=<n>");
-  bench_cmd->add_option("problem", bench.problem, "settle, chains or grains")->required();
+  bench_cmd->add_option("problem", bench.problem, "settle, chains, grains or drum")->required();
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)");
   bench_cmd->add_option("--from", bench.from_file, "start state, one 'x y z radius' (m) per line");
   bench_cmd->add_option("--steps", bench.timed_steps, "timed steps (default 5000)");
   bench_cmd->add_option("--warm", bench.warm_steps, "untimed steps before timing (default 1000)");
+  bench_cmd->add_option("--mesh", bench.mesh_file, "drum: STL of the drum (m) instead of the built-in one");
+  bench_cmd->add_option("--spheres", bench.spheres, "drum: spheres of the built-in fill (default 20000)");
+  bench_cmd->add_option("--settle-time", bench.settle_time, "s simulated to settle a built-in fill (default 0.2)");
 
   try {
     app.parse(argc, argv);

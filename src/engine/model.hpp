@@ -10,6 +10,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "engine/kinematics.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -59,13 +60,20 @@ struct Plane {
   int material = 0;
 };
 
-// A static two-sided triangle surface. Triangles need not share vertices: the contact stage
-// removes double pushes on shared edges and vertices geometrically (see walls.cpp).
+// A two-sided triangle surface. Triangles need not share vertices: the contact stage
+// removes double pushes on shared edges and vertices geometrically (see step.cpp).
 struct TriangleMesh {
   std::string name;
-  std::vector<Vec3> vertices;                      // m
+  std::vector<Vec3> vertices;                      // m, in the rest frame (the pose at rest, as loaded)
   std::vector<std::array<std::int32_t, 3>> triangles;  // vertex indices
   int material = 0;
+  MeshKinematics kinematics;  // how it moves (engine/kinematics.hpp); default: it stays put
+  // Force sensor output. The engine sums every mesh's load every step (State::mesh_load); these
+  // say whether the run driver writes it to mesh_forces.csv and how often.
+  bool record_force = false;
+  double force_interval = 0.0;         // s between rows; 0 = every step
+  int force_peak_count = 5;            // largest |F_x| peaks reported in summary.json
+  double force_peak_separation = 0.0;  // s, least time between two reported peaks (0 = any)
 };
 
 struct Model {

@@ -103,7 +103,7 @@ void build_triangle_grids(const Model& model, State& state, double cell) {
 
 // Calls fn(mesh, triangle) for every triangle of every mesh within `reach` of point p, each once.
 template <class Fn>
-void for_candidate_triangles(const Model& model, const State& state, const Vec3& p, double reach,
+void for_candidate_triangles(const Model& model, const State& state, const Vec3& p_world, double reach,
                              std::vector<std::int32_t>& seen, Fn&& fn) {
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
     const TriangleMesh& mesh = model.meshes[m];
@@ -114,6 +114,11 @@ void for_candidate_triangles(const Model& model, const State& state, const Vec3&
     g.nx = tg.nx;
     g.ny = tg.ny;
     g.nz = tg.nz;
+    // A moving mesh is searched in its rest frame, where its grid was built (step.cpp's
+    // wall_stage says why); the distances are the same there.
+    const Vec3 p = m < state.mesh_pose.size() && mesh.kinematics.moves()
+                       ? rotate_inverse(state.mesh_pose[m].rotation, p_world - state.mesh_pose[m].translation)
+                       : p_world;
     // Skip meshes whose grid box the reach sphere misses entirely.
     const Vec3 hi = g.lo + Vec3{g.nx * g.h, g.ny * g.h, g.nz * g.h};
     if (p.x + reach < g.lo.x || p.y + reach < g.lo.y || p.z + reach < g.lo.z || p.x - reach > hi.x ||
@@ -152,7 +157,14 @@ bool neighbour_list_stale(const State& state) {
   const NeighbourList& nl = state.neighbours;
   const std::size_t n = state.sphere_count();
   if (nl.row_start.size() != n + 1 || nl.build_position.size() != n) return true;
-  const double limit2 = 0.25 * nl.skin * nl.skin;
+  if (state.mesh_build_pose.size() != state.mesh_pose.size()) return true;
+  // Triangles were listed within radius + skin of each sphere: a contact is missed only once a
+  // sphere's and a mesh's displacements together exceed the skin (any point of a moved triangle
+  // lies within the largest vertex displacement of where it was). Pairs need each sphere within
+  // half the skin, as both of them move.
+  const double limit = std::min(0.5 * nl.skin, nl.skin - state.mesh_drift);
+  if (!(limit > 0.0)) return true;
+  const double limit2 = limit * limit;
   const Vec3* x = state.position.data();
   const Vec3* x0 = nl.build_position.data();
   int stale = 0;
@@ -409,6 +421,8 @@ void build_neighbours(const Model& model, State& state) {
   }
 
   nl.build_position = state.position;
+  state.mesh_build_pose = state.mesh_pose;
+  state.mesh_drift = 0.0;
   ++nl.builds;
 }
 

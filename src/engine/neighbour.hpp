@@ -9,7 +9,9 @@
 
 namespace wheatdem {
 
-// True when some sphere has moved more than skin/2 since the last build (or none was built).
+// True when some sphere has moved more than skin/2 since the last build, or when a sphere's
+// displacement plus the largest mesh displacement (State::mesh_drift) exceeds the skin, or when
+// none was built.
 bool neighbour_list_stale(const State& state);
 
 // Rebuilds the sphere-pair list and the triangle candidates, re-ordering sphere storage.

@@ -9,6 +9,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "engine/kinematics.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -114,7 +115,15 @@ struct State {
   std::vector<std::uint8_t> wall_count;      // (n)
   TriangleCandidates triangle_candidates;
   std::vector<std::int32_t> wall_active;     // slots that may touch a wall before the next build
-  std::vector<TriangleGrid> mesh_grids;      // one per Model::meshes entry
+  std::vector<TriangleGrid> mesh_grids;      // one per Model::meshes entry, in its rest frame
+
+  // --- meshes (one entry per Model::meshes entry; engine/kinematics.hpp) ---
+  std::vector<MeshPose> mesh_pose;         // at the configuration the forces were computed for
+  std::vector<MeshPose> mesh_build_pose;   // at the last neighbour-list build
+  std::vector<MeshLoad> mesh_load;         // force and torque the spheres put on each mesh, that configuration
+  std::vector<MeshLoad> mesh_load_partial; // (threads x meshes) scratch of wall_stage; not checkpointed
+  std::vector<Vec3> mesh_rest_box;         // (2 x meshes) rest-frame bounding box, m; derived, not checkpointed
+  double mesh_drift = 0.0;  // m, bound on any mesh point's displacement since the last build; derived
 
   NeighbourList neighbours;
 

@@ -287,10 +287,14 @@ struct WallSweep {
       : model(m), s(st), i(slot), old(old_slots), old_count(n_old), dt(step), options(opt),
         xi(st.position[slot]), ri(st.radius[slot]) {}
 
-  void add(const WallCandidate& c, int wall_material, Vec3& f, Vec3& t) {
+  // Adds the contact with wall candidate c, whose surface moves at wall_velocity (m/s) at the
+  // contact point, to the sphere's force f and torque t; returns what it added (zero when the
+  // slots are full) so that the caller can put the reaction on a mesh's sensor.
+  ContactForces add(const WallCandidate& c, int wall_material, const Vec3& wall_velocity, const Vec3& wall_omega,
+                    Vec3& f, Vec3& t) {
     if (nfresh == kMaxWallContacts) {
       ++overflow;
-      return;
+      return ContactForces{};
     }
     // History: the same triangle (or plane) as last step, else a contact of the same wall
     // whose normal has hardly turned (the sphere slid onto a neighbouring triangle).
@@ -318,35 +322,63 @@ struct WallSweep {
     kin.overlap = ri - c.distance;
     kin.arm_i = c.distance;
     kin.arm_j = 0.0;
-    kin.omega_i = wi;
+    // Rolling resistance acts on the sphere's spin relative to the wall's (zero for a static
+    // wall): a sphere carried round by a drum, turning with it, does not roll on it.
+    kin.omega_i = wi - wall_omega;
     kin.omega_j = Vec3{};
-    kin.omega_rel = wi;
-    kin.v_rel = s.velocity[i] - cross(kin.arm_i * wi, kin.normal);
+    kin.omega_rel = kin.omega_i;
+    // The wall's own velocity at the contact point: a spinning drum drags, a belt carries.
+    kin.v_rel = s.velocity[i] - cross(kin.arm_i * wi, kin.normal) - wall_velocity;
     kin.r_eff = ri;
     kin.m_eff = s.mass[i];
     const ContactForces cf = hertz_mindlin(kin, model.pair(s.material[i], wall_material), options, dt, wc.history);
     f += cf.force_on_i;
     t += cf.torque_i;
+    return cf;
   }
 };
 
 // Plane and mesh contacts, per sphere (each thread writes only its own spheres).
+//
+// Moving meshes are queried in their rest frame: the sphere centre is taken into it
+// (x0 = q* (x - t)), the closest point found among the rest vertices, and point and normal taken
+// back out. The alternative, moving every vertex each step and rebuilding the triangle grid at
+// each list build, costs O(vertices) a step (24,000 for the drum benchmark's STL, about a tenth
+// of a step of its 20,000 spheres) where this costs two rotations per sphere near the mesh, and
+// the grid built once in the rest frame stays valid for any rigid motion, at 60 rpm or at 1110.
+// Static meshes take the path they always took.
+//
+// Each mesh's sensor sums the reaction of its contacts: force -F and, about the mesh's reference
+// point c, torque -((x_i - c) x F + T_i), F and T_i being what the contact put on sphere i (T_i
+// about its centre). That is the angular momentum the sphere gained, so friction and rolling
+// resistance are both in it. Threads sum into their own partials, reduced in thread order: the
+// loads are bit-identical run to run for a given thread count.
 void wall_stage(const Model& model, State& s) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double dt = model.dt;
   const ContactOptions options = model.contact;
   const int nplane = static_cast<int>(model.planes.size());
-  const bool have_walls = nplane > 0 || !model.meshes.empty();
+  const std::size_t nmesh = model.meshes.size();
+  const bool have_walls = nplane > 0 || nmesh > 0;
   if (!have_walls) return;
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
   const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
-#pragma omp parallel for schedule(static) reduction(+ : overflow) if (n > kParallelMinSpheres)
-  for (std::int64_t a = 0; a < nactive; ++a) {
-    const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
-    Vec3 f{}, t{};
-    if (have_walls) {
+  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  if (s.mesh_load.size() != nmesh) s.mesh_load.assign(nmesh, MeshLoad{});
+  if (s.mesh_load_partial.size() < static_cast<std::size_t>(team) * nmesh)
+    s.mesh_load_partial.resize(static_cast<std::size_t>(team) * nmesh);
+  std::fill(s.mesh_load_partial.begin(), s.mesh_load_partial.end(), MeshLoad{});
+  const bool posed = s.mesh_pose.size() == nmesh;
+  const MeshPose* poses = s.mesh_pose.data();
+#pragma omp parallel num_threads(team) reduction(+ : overflow)
+  {
+    MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(omp_get_thread_num()) * nmesh;
+#pragma omp for schedule(static)
+    for (std::int64_t a = 0; a < nactive; ++a) {
+      const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
+      Vec3 f{}, t{};
       WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
       WallSweep sweep{model, s, static_cast<std::size_t>(i), slots, s.wall_count[i], dt, options};
       for (int p = 0; p < nplane; ++p) {
@@ -354,7 +386,7 @@ void wall_stage(const Model& model, State& s) {
         const double d = dot(sweep.xi - pl.point, pl.normal);
         // One-sided: a sphere more than a radius behind the plane is not its business.
         if (d >= sweep.ri || d <= -sweep.ri) continue;
-        sweep.add({p, -1, d, sweep.xi - d * pl.normal, pl.normal}, pl.material, f, t);
+        sweep.add({p, -1, d, sweep.xi - d * pl.normal, pl.normal}, pl.material, Vec3{}, Vec3{}, f, t);
       }
       if (have_candidates && tc.row_start[i] != tc.row_start[i + 1]) {
         // Mesh contacts go through the double-push filter, so collect them first.
@@ -362,30 +394,74 @@ void wall_stage(const Model& model, State& s) {
         WallCandidate* cand = reinterpret_cast<WallCandidate*>(storage);
         int nc = 0;
         for (std::int32_t q = tc.row_start[i]; q < tc.row_start[i + 1]; ++q) {
-          const TriangleMesh& mesh = model.meshes[static_cast<std::size_t>(tc.mesh[q])];
+          const std::size_t mi = static_cast<std::size_t>(tc.mesh[q]);
+          const TriangleMesh& mesh = model.meshes[mi];
           const auto& tri = mesh.triangles[static_cast<std::size_t>(tc.triangle[q])];
-          const ClosestPoint cp = closest_point_on_triangle(sweep.xi, mesh.vertices[tri[0]], mesh.vertices[tri[1]],
-                                                            mesh.vertices[tri[2]]);
-          const Vec3 d = sweep.xi - cp.point;
-          const double d2 = norm2(d);
-          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
-          const double dist = std::sqrt(d2);
-          if (nc == kMaxCandidates) {
-            ++overflow;
-            break;
+          const Vec3* vtx = mesh.vertices.data();
+          if (!posed || !mesh.kinematics.moves()) {
+            const ClosestPoint cp = closest_point_on_triangle(sweep.xi, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            const Vec3 d = sweep.xi - cp.point;
+            const double d2 = norm2(d);
+            if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
+            const double dist = std::sqrt(d2);
+            if (nc == kMaxCandidates) {
+              ++overflow;
+              break;
+            }
+            new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
+          } else {
+            const MeshPose& pose = poses[mi];
+            const Vec3 x0 = rotate_inverse(pose.rotation, sweep.xi - pose.translation);
+            const ClosestPoint cp = closest_point_on_triangle(x0, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            const Vec3 d = x0 - cp.point;
+            const double d2 = norm2(d);
+            if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
+            const double dist = std::sqrt(d2);
+            if (nc == kMaxCandidates) {
+              ++overflow;
+              break;
+            }
+            new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist,
+                                            rotate(pose.rotation, cp.point) + pose.translation,
+                                            rotate(pose.rotation, d / dist)};
           }
-          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
         }
         nc = filter_wall_candidates(cand, nc, 1e-9 * sweep.ri);
-        for (int q = 0; q < nc; ++q)
-          sweep.add(cand[q], model.meshes[static_cast<std::size_t>(cand[q].wall - nplane)].material, f, t);
+        for (int q = 0; q < nc; ++q) {
+          const std::size_t mi = static_cast<std::size_t>(cand[q].wall - nplane);
+          const TriangleMesh& mesh = model.meshes[mi];
+          Vec3 wall_velocity{}, wall_omega{};
+          if (posed && mesh.kinematics.kinematic()) {
+            wall_omega = poses[mi].omega;
+            Vec3 normal_rest{};
+            if (mesh.kinematics.has_belt()) {
+              const auto& tri = mesh.triangles[static_cast<std::size_t>(cand[q].triangle)];
+              const Vec3* vtx = mesh.vertices.data();
+              normal_rest = normalized(cross(vtx[tri[1]] - vtx[tri[0]], vtx[tri[2]] - vtx[tri[0]]));
+            }
+            wall_velocity = wall_velocity_at(mesh.kinematics, poses[mi], normal_rest, cand[q].point);
+          }
+          const ContactForces cf = sweep.add(cand[q], mesh.material, wall_velocity, wall_omega, f, t);
+          const Vec3 arm = sweep.xi - (posed ? poses[mi].centre : Vec3{});
+          mine[mi].force -= cf.force_on_i;
+          mine[mi].torque -= cross(arm, cf.force_on_i) + cf.torque_i;
+        }
       }
       overflow += sweep.overflow;
       for (int q = 0; q < sweep.nfresh; ++q) slots[q] = sweep.fresh[q];
       s.wall_count[i] = static_cast<std::uint8_t>(sweep.nfresh);
+      s.force[i] += f;
+      s.torque[i] += t;
     }
-    s.force[i] += f;
-    s.torque[i] += t;
+  }
+  for (std::size_t m = 0; m < nmesh; ++m) {
+    MeshLoad sum{};
+    for (int th = 0; th < team; ++th) {
+      const MeshLoad& p = s.mesh_load_partial[static_cast<std::size_t>(th) * nmesh + m];
+      sum.force += p.force;
+      sum.torque += p.torque;
+    }
+    s.mesh_load[m] = sum;
   }
   s.status.wall_slots_overflow += overflow;
 }
@@ -414,6 +490,43 @@ void kick_drift(const Model& model, State& s) {
   }
   s.status.nan_spheres = bad;
 }
+
+}  // namespace
+
+// Mesh poses at `time` (a pure function of it, engine/kinematics.hpp), and the bound on how far
+// any mesh point has moved since the last list build, for the rebuild criterion.
+void update_mesh_poses(const Model& model, State& s, double time) {
+  const std::size_t nm = model.meshes.size();
+  if (s.mesh_pose.size() != nm) s.mesh_pose.assign(nm, MeshPose{});
+  if (s.mesh_load.size() != nm) s.mesh_load.assign(nm, MeshLoad{});
+  if (s.mesh_rest_box.size() != 2 * nm) {
+    s.mesh_rest_box.assign(2 * nm, Vec3{});
+    for (std::size_t m = 0; m < nm; ++m) {
+      const std::vector<Vec3>& v = model.meshes[m].vertices;
+      if (v.empty()) continue;
+      Vec3 lo = v[0], hi = v[0];
+      for (const Vec3& p : v)
+        for (int c = 0; c < 3; ++c) {
+          lo[c] = std::min(lo[c], p[c]);
+          hi[c] = std::max(hi[c], p[c]);
+        }
+      s.mesh_rest_box[2 * m] = lo;
+      s.mesh_rest_box[2 * m + 1] = hi;
+    }
+  }
+  const bool built = s.mesh_build_pose.size() == nm;
+  double drift = 0.0;
+  for (std::size_t m = 0; m < nm; ++m) {
+    const MeshKinematics& k = model.meshes[m].kinematics;
+    s.mesh_pose[m] = mesh_pose_at(k, time);
+    if (built && k.moves())
+      drift = std::max(drift, pose_displacement_bound(s.mesh_pose[m], s.mesh_build_pose[m], s.mesh_rest_box[2 * m],
+                                                      s.mesh_rest_box[2 * m + 1]));
+  }
+  s.mesh_drift = drift;
+}
+
+namespace {
 
 // External loads (State::loads), by stable sphere id.
 void load_stage(State& s) {
@@ -445,6 +558,7 @@ void compute_forces(const Model& model, State& s) {
     s.wall_contacts.assign(s.sphere_count() * kMaxWallContacts, WallContact{});
   }
   if (s.bodies.count() > 0) place_body_spheres(s);
+  update_mesh_poses(model, s, s.time);
   if (neighbour_list_stale(s)) build_neighbours(model, s);
   // Set-up forces only: a bond must not take a step's increment here.
   pair_stage(model, s);
@@ -477,6 +591,8 @@ void step(const Model& model, State& s) {
   if (!s.forces_ready) compute_forces(model, s);
   kick_drift(model, s);
   if (s.bodies.count() > 0) body_kick_drift(model.dt, s);
+  // The meshes where they are at the end of this step, where the spheres now are.
+  if (!model.meshes.empty()) update_mesh_poses(model, s, s.time + model.dt);
   if (neighbour_list_stale(s)) build_neighbours(model, s);
   force_stages(model, s);
   kick(model, s);

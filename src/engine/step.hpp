@@ -1,9 +1,11 @@
 // The step pipeline (STYLE: a named stage list). One call of step() advances the State by
 // Model::dt with velocity Verlet:
 //   kick_drift        v += dt/2 F/m, omega += dt/2 T/I, x += dt v
-//   build_neighbours  only when a sphere has moved more than skin/2 (neighbour.hpp)
+//   update_mesh_poses moving meshes to their pose at t + dt (engine/kinematics.hpp)
+//   build_neighbours  only when a sphere has moved more than skin/2, or spheres and meshes
+//                     together more than the skin (neighbour.hpp)
 //   pair_stage        gravity and sphere-sphere contact forces (Newton's third law at once)
-//   wall_stage        per sphere: plane and mesh contacts
+//   wall_stage        per sphere: plane and mesh contacts; each mesh's load (its force sensor)
 //   kick              v += dt/2 F/m, omega += dt/2 T/I
 // Damping uses the half-step velocity, as LAMMPS and LIGGGHTS do.
 #pragma once
@@ -20,6 +22,10 @@ namespace wheatdem {
 void compute_forces(const Model& model, State& state);
 
 void step(const Model& model, State& state);
+
+// Sets State::mesh_pose to every mesh's pose at `time` (s) and State::mesh_drift to the bound on
+// mesh motion since the last list build. step() calls it with the time the step ends at.
+void update_mesh_poses(const Model& model, State& state, double time);
 
 // Convenience: n steps.
 void run_steps(const Model& model, State& state, std::int64_t steps);

@@ -16,7 +16,8 @@ static_assert(std::endian::native == std::endian::little, "checkpoints assume a 
 // Records are written as their bytes, so none may hold padding (whose bytes are unspecified
 // and would make equal states write different files).
 static_assert(sizeof(BondBreak) == 96 && sizeof(WallContact) == 80 && sizeof(ContactHistory) == 48 &&
-              sizeof(State::AppliedLoad) == 56 && sizeof(StepStatus) == 24 && sizeof(Quat) == 32,
+              sizeof(State::AppliedLoad) == 56 && sizeof(StepStatus) == 24 && sizeof(Quat) == 32 &&
+                  sizeof(MeshPose) == 128 && sizeof(MeshLoad) == 48,
               "a checkpointed record gained padding or a field: update the format");
 constexpr char kMagic[17] = "wheatdem-ckpt-01";
 
@@ -53,6 +54,11 @@ void state_fields(A& a, S& s) {
   a.pod("neighbours.skin", s.neighbours.skin);
   a.pod("neighbours.builds", s.neighbours.builds);
   a.vec("loads", s.loads);
+  // Mesh poses are a function of time, recomputed each step; the pose at the last list build
+  // decides the next rebuild, and the loads are those of the saved forces.
+  a.vec("mesh_pose", s.mesh_pose);
+  a.vec("mesh_build_pose", s.mesh_build_pose);
+  a.vec("mesh_load", s.mesh_load);
   a.vec("bodies.position", s.bodies.position);
   a.vec("bodies.velocity", s.bodies.velocity);
   a.vec("bodies.orientation", s.bodies.orientation);
@@ -214,6 +220,8 @@ State read_checkpoint(const std::filesystem::path& file, const Model& model) {
   for (const std::int32_t t : s.bonds.type)
     need(t >= 0 && t < static_cast<int>(model.bond_types.size()), "bonds.type", "names a bond type the model does not have");
   need(s.slot_of_id.size() == static_cast<std::size_t>(s.next_sphere_id), "slot_of_id", "does not cover every sphere id");
+  need(s.mesh_build_pose.empty() || s.mesh_build_pose.size() == model.meshes.size(), "mesh_build_pose",
+       "has another number of meshes than the model");
   return s;
 }
 

@@ -19,6 +19,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "io/scenario_motion.hpp"
 #include "io/toml_reader.hpp"
 
 namespace wheatdem::io {
@@ -457,10 +458,11 @@ TriangleMesh read_inline_mesh(const TableReader& r, double scale, const Vec3& ro
 // 1 m/s so that a cloud starting at rest still gets a meaningful bound.
 double automatic_impact_speed(const Model& model, const State& state) {
   double speed = 1.0;
+  const double wall = fastest_mesh_speed(model);  // m/s: a moving wall adds its own speed (scenario_motion.cpp)
   for (std::size_t i = 0; i < state.sphere_count(); ++i)
     speed = std::max(speed, norm(state.velocity[i]) + norm(state.omega[i]) * state.radius[i]);
   const double g = norm(model.gravity);
-  if (g == 0.0 || state.sphere_count() == 0) return speed;
+  if (g == 0.0 || state.sphere_count() == 0) return speed + wall;
   const Vec3 up = -model.gravity / g;
   double top = -kInf, lowest = kInf;
   Vec3 centroid;
@@ -482,7 +484,7 @@ double automatic_impact_speed(const Model& model, const State& state) {
   for (const TriangleMesh& m : model.meshes)
     for (const Vec3& v : m.vertices) lowest = std::min(lowest, dot(v, up));
   const double fall = std::max(0.0, top - lowest);
-  return std::max(speed, std::sqrt(2.0 * g * fall));
+  return std::max(speed, std::sqrt(2.0 * g * fall)) + wall;
 }
 
 // The estimate's binding bound as a noun phrase ("Rayleigh" alone reads oddly in a sentence).
@@ -516,8 +518,8 @@ const std::vector<std::string> kMaterialKeys = {"name", "density", "youngs_modul
 const std::vector<std::string> kPairDefaultKeys = {"friction", "rolling_friction", "restitution"};
 const std::vector<std::string> kPairKeys = {"materials", "friction", "rolling_friction", "restitution"};
 const std::vector<std::string> kPlaneKeys = {"name", "point", "normal", "material"};
-const std::vector<std::string> kMeshKeys = {"name",     "file",  "vertices",   "triangles",
-                                            "material", "scale", "rotate_deg", "translate"};
+const std::vector<std::string> kMeshKeys = with_mesh_machine_keys({"name",     "file",  "vertices",   "triangles",
+                                                                   "material", "scale", "rotate_deg", "translate"});
 
 // For a key written at the top level that belongs inside a table ("duration" for
 // "simulation.duration"): say where it goes.
@@ -694,6 +696,7 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
       origin = "'" + resolved.string() + "'";
     }
     mesh.material = material;
+    read_mesh_machine(ctx, r, base_dir, mesh);  // motion, belt, force sensor (scenario_motion.cpp)
     if (dropped > 0)
       sc.warnings.push_back(fmt::format("{}: [[mesh]] #{} ({}): dropped {} degenerate (zero-area) triangle{} of {}",
                                         ctx.source(), i, origin, dropped, dropped == 1 ? "" : "s",

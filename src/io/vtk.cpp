@@ -317,6 +317,14 @@ void write_bonds_vtp(const std::filesystem::path& file, const Model& model, cons
 }
 
 void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh) {
+  write_mesh_vtp(file, mesh, mesh.vertices);
+}
+
+void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh, const std::vector<Vec3>& vertices) {
+  if (vertices.size() != mesh.vertices.size())
+    throw std::runtime_error("cannot write " + file.string() + ": mesh '" + mesh.name + "' has " +
+                             std::to_string(mesh.vertices.size()) + " vertices, its pose gave " +
+                             std::to_string(vertices.size()));
   const auto nvertex = static_cast<std::int64_t>(mesh.vertices.size());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     for (const std::int32_t v : mesh.triangles[t]) {
@@ -327,7 +335,7 @@ void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh)
       }
     }
   }
-  write_surface(file, mesh.vertices, mesh.triangles.size(), 3, &mesh.triangles, mesh.material);
+  write_surface(file, vertices, mesh.triangles.size(), 3, &mesh.triangles, mesh.material);
 }
 
 void write_plane_vtp(const std::filesystem::path& file, const Plane& plane, double half_extent_m) {

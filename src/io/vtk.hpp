@@ -38,6 +38,9 @@ void write_bonds_vtp(const std::filesystem::path& file, const Model& model, cons
 // A triangle mesh as polygons, with cell data material (Int32). Throws std::runtime_error if a
 // triangle names a vertex that does not exist.
 void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh);
+// The same mesh at another pose: `vertices` (m, as many as mesh.vertices) replace its rest
+// vertices, e.g. posed_vertices(mesh.vertices, state.mesh_pose[m]) for a moving mesh's frame.
+void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh, const std::vector<Vec3>& vertices);
 
 // An analytic (infinite) plane drawn as a square of half-size `half_extent_m` centred on
 // plane.point, wound so that its polygon normal is plane.normal (the side spheres live on).

@@ -1,0 +1,113 @@
+// Prescribed motion of triangle meshes (SPEC 1.5): the machine parts (a knife that
+// reciprocates, a drum that spins, a belt that carries) are data attached to a mesh, not code.
+//
+// The Model holds each mesh's kinematic description (MeshKinematics, immutable); the State holds
+// its pose at the current time (MeshPose). The pose is a pure function of time, evaluated in
+// closed form at every step, never integrated: a resumed run recomputes exactly the same bits,
+// and no error accumulates over millions of steps.
+//
+// A mesh keeps its vertices in its rest frame (Model, the geometry as loaded); the world
+// position of a rest point x0 is q x0 + t. The contact stage transforms each sphere into the
+// mesh's rest frame rather than moving the vertices (engine/step.cpp explains why).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "math/quat.hpp"
+#include "math/vec3.hpp"
+
+namespace wheatdem {
+
+enum class MotionKind : std::uint8_t {
+  kTranslate,    // constant velocity
+  kRotate,       // constant rate about an axis through a point
+  kReciprocate,  // x(tau) = A sin(2 pi f tau + phi) along an axis
+  kTable,        // displacement (and an angle about an axis) tabulated in time, interpolated linearly
+};
+
+// One motion, acting for t in [start, end]. Its own clock is tau = clamp(t, start, end) - start:
+// before start the mesh holds the pose of tau = 0 (for all kinds but a phased reciprocation,
+// the rest pose), after end the pose of tau = end - start; its velocity is zero outside the
+// window. Motions compose in the order given: each moves the result of the ones before it,
+// about axes and points fixed in the world.
+struct MeshMotion {
+  MotionKind kind = MotionKind::kTranslate;
+  double start = 0.0;                                     // s
+  double end = std::numeric_limits<double>::infinity();   // s
+  Vec3 velocity;      // kTranslate: m/s
+  Vec3 axis{0, 0, 1}; // kRotate, kReciprocate, kTable (its angle): unit vector
+  Vec3 point;         // kRotate, kTable: a point on the rotation axis, m
+  double omega = 0.0;      // kRotate: rad/s, right-handed about axis (rpm * 2 pi / 60)
+  double amplitude = 0.0;  // kReciprocate: A, m
+  double frequency = 0.0;  // kReciprocate: f, Hz
+  double phase = 0.0;      // kReciprocate: phi, rad
+  // kTable: rows in increasing time (s, from the motion's start), displacement (m) and angle
+  // about axis through point (rad); held at the first row before it and the last row after it.
+  std::vector<double> table_time;
+  std::vector<Vec3> table_displacement;
+  std::vector<double> table_angle;
+};
+
+// What a mesh does: its motions (empty: it stays where it was loaded) and a conveyor surface
+// velocity (the mesh stays put, its surface moves: contacts see this velocity projected onto
+// each triangle's plane). The surface velocity is given in the rest frame and turns with it.
+struct MeshKinematics {
+  std::vector<MeshMotion> motions;
+  Vec3 surface_velocity;  // m/s
+  // Torque reference point in the rest frame (moves with the mesh), m. Default: the point of the
+  // first rotation (or tabulated rotation), else the origin.
+  Vec3 reference_point;
+
+  bool moves() const { return !motions.empty(); }
+  bool has_belt() const { return surface_velocity.x != 0.0 || surface_velocity.y != 0.0 || surface_velocity.z != 0.0; }
+  // True when contacts with this mesh need a wall velocity (else it is zero, and the contact
+  // stage skips the arithmetic).
+  bool kinematic() const { return moves() || has_belt(); }
+};
+
+// Where a mesh is at one time and how it moves then.
+struct MeshPose {
+  Quat rotation;     // rest frame to world
+  Vec3 translation;  // m: x = rotation x0 + translation
+  Vec3 centre;       // m, the reference point now
+  Vec3 velocity;     // m/s, velocity of the mesh point at `centre`
+  Vec3 omega;        // rad/s
+};
+
+// The force and torque that particles put on a mesh in one step.
+struct MeshLoad {
+  Vec3 force;   // N
+  Vec3 torque;  // N m, about MeshPose::centre
+};
+
+// The pose of a mesh with kinematics `k` at time t (s).
+MeshPose mesh_pose_at(const MeshKinematics& k, double t);
+
+// Velocity of the wall surface at world point p on triangle `normal_rest` (the triangle's unit
+// normal in the rest frame, needed only for a belt): v + omega x (p - c), plus the belt's
+// surface velocity projected onto the triangle's plane.
+inline Vec3 wall_velocity_at(const MeshKinematics& k, const MeshPose& pose, const Vec3& normal_rest, const Vec3& p) {
+  Vec3 v = pose.velocity + cross(pose.omega, p - pose.centre);
+  if (k.has_belt()) {
+    const Vec3 u = k.surface_velocity - dot(k.surface_velocity, normal_rest) * normal_rest;
+    v += rotate(pose.rotation, u);
+  }
+  return v;
+}
+
+// Upper bound (m) on how far any point of the rest box [lo, hi] has moved between poses a and b
+// (the neighbour-list criterion): |P_a(c0) - P_b(c0)| + |R_a - R_b| rho, with c0 the box centre,
+// rho its half diagonal and |R_a - R_b| = 2 sin(theta/2) for the angle theta between them.
+double pose_displacement_bound(const MeshPose& a, const MeshPose& b, const Vec3& lo, const Vec3& hi);
+
+// An upper estimate (m/s) of how fast any point of a mesh with rest vertices `rest` moves: the
+// sum over its motions of their largest speeds (a rotation's at the vertex farthest from its
+// axis, in the rest frame), plus the belt speed. For the impact speed of the time-step estimate.
+double max_surface_speed(const MeshKinematics& k, const std::vector<Vec3>& rest);
+
+// World positions of rest vertices under a pose (output, tests).
+std::vector<Vec3> posed_vertices(const std::vector<Vec3>& rest, const MeshPose& pose);
+
+}  // namespace wheatdem
