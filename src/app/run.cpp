@@ -12,6 +12,7 @@
 
 #include <fmt/core.h>
 
+#include "app/sensors.hpp"
 #include "engine/step.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv.hpp"
@@ -88,6 +89,13 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   io::CsvWriter csv(staging / "timeseries.csv",
                     {"time_s", "kinetic_energy_J", "rotational_energy_J", "potential_energy_J", "sphere_contacts",
                      "wall_contacts", "neighbour_builds"});
+  // Region sensors, the domain box and factories (engine/machines.hpp): a fresh run lets them
+  // act once before the first step; a resumed one did so before its checkpoint was written.
+  init_machine_tally(sc.machines, state);
+  MachineWork machine_work;
+  MachineOutputs machine_outputs(staging, sc.machines);
+  const bool have_machines = !sc.machines.empty();
+  if (have_machines && state.step == 0) machine_stage(model, sc.machines, state, machine_work);
   int frame = 0;
   auto write_output = [&] {
     const double row[] = {state.time,
@@ -98,6 +106,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                           static_cast<double>(wall_contact_count(state)),
                           static_cast<double>(state.neighbours.builds)};
     csv.row(row);
+    if (have_machines) machine_outputs.write_row(state);
     if (!sc.output.vtk) return;
     const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame);
     io::write_spheres_vtp(staging / f, state);
@@ -138,6 +147,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                  model.bond_types[static_cast<std::size_t>(f.type)].name);
     }
     step(model, state);
+    if (have_machines) machine_stage(model, sc.machines, state, machine_work);
     if (!state.status.ok()) {
       report.ok = false;
       report.failure = fmt::format("numerical trouble at t = {:.6g} s (step {}): {} spheres with a non-finite position; "
@@ -168,6 +178,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                                         static_cast<double>(state.sphere_count()) / report.wall_seconds
                                   : 0.0;
   csv.flush();
+  machine_outputs.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
 
   // Every bond break, in the order they happened (SPEC 1.3).
@@ -225,6 +236,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     bonds["broken_shear"] = shear;
     summary["bonds"] = std::move(bonds);
   }
+  machine_outputs.add_summary(summary, state);
   summary["frames"] = static_cast<std::int64_t>(frame);
   io::write_text_file_atomic(staging / "summary.json", summary.dump(2) + "\n");
 

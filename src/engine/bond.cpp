@@ -296,14 +296,17 @@ void bond_stage(const Model& model, State& s) {
   if (bs.by_slot_builds != s.neighbours.builds || bs.by_slot_bonds != nb ||
       bs.by_slot_start.size() != static_cast<std::size_t>(n) + 1) {
     bs.by_slot_start.assign(static_cast<std::size_t>(n) + 1, 0);
+    // A bond taken out with a removed sphere (removal.hpp, broken = 2) has no slot to go to.
     for (std::int64_t k = 0; k < nb; ++k) {
+      if (bs.broken[k] == 2) continue;
       ++bs.by_slot_start[static_cast<std::size_t>(slot_of[bs.sphere_a[k]]) + 1];
       ++bs.by_slot_start[static_cast<std::size_t>(slot_of[bs.sphere_b[k]]) + 1];
     }
     for (std::int64_t i = 0; i < n; ++i) bs.by_slot_start[i + 1] += bs.by_slot_start[i];
-    bs.by_slot_entry.resize(static_cast<std::size_t>(2 * nb));
+    bs.by_slot_entry.resize(static_cast<std::size_t>(bs.by_slot_start[static_cast<std::size_t>(n)]));
     std::vector<std::int32_t> fill(bs.by_slot_start.begin(), bs.by_slot_start.end() - 1);
     for (std::int64_t k = 0; k < nb; ++k) {
+      if (bs.broken[k] == 2) continue;
       bs.by_slot_entry[static_cast<std::size_t>(fill[slot_of[bs.sphere_a[k]]]++)] = 2 * k;
       bs.by_slot_entry[static_cast<std::size_t>(fill[slot_of[bs.sphere_b[k]]]++)] = 2 * k + 1;
     }

@@ -61,7 +61,7 @@ struct BondState {
   std::vector<Vec3> moment_t;     // (nbond) N m, bending moment on a, across the axis
   std::vector<Vec3> axis;         // (nbond) unit line of centres b -> a at the last step
   std::vector<double> utilisation;  // (nbond) max(sigma/sigma_c, tau/tau_c) at the last step, -
-  std::vector<std::uint8_t> broken;   // (nbond) 1 once broken (for good)
+  std::vector<std::uint8_t> broken;   // (nbond) 1 once broken (for good); 2 once taken out with a removed sphere (removal.hpp)
   // Overlap (m) the spheres of a broken bond had at the break, less as they have separated
   // since: the zero of their Hertz contact (SPEC 1.3). 0 once they have been apart.
   std::vector<double> born_overlap;   // (nbond) m

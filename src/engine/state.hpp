@@ -9,6 +9,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "engine/machine_tally.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -117,6 +118,7 @@ struct State {
   std::vector<TriangleGrid> mesh_grids;      // one per Model::meshes entry
 
   NeighbourList neighbours;
+  MachineTally machines;  // totals of region sensors, the domain box and factories (machines.hpp)
 
   std::int64_t next_sphere_id = 0;  // id the next added sphere gets
   double time = 0.0;       // s

@@ -18,7 +18,7 @@ static_assert(std::endian::native == std::endian::little, "checkpoints assume a 
 static_assert(sizeof(BondBreak) == 96 && sizeof(WallContact) == 80 && sizeof(ContactHistory) == 48 &&
               sizeof(State::AppliedLoad) == 56 && sizeof(StepStatus) == 24 && sizeof(Quat) == 32,
               "a checkpointed record gained padding or a field: update the format");
-constexpr char kMagic[17] = "wheatdem-ckpt-01";
+constexpr char kMagic[17] = "wheatdem-ckpt-02";
 
 // Every field of the State that a resumed run needs, in file order. `A` is a writer or a
 // reader; one list serves both so that they cannot disagree.
@@ -82,6 +82,14 @@ void state_fields(A& a, S& s) {
   a.vec("bonds.relaxing", s.bonds.relaxing);
   a.vec("bonds.log", s.bonds.log);
   a.pod("bonds.broken_count", s.bonds.broken_count);
+  a.vec("machines.removed_mass", s.machines.removed_mass);
+  a.vec("machines.removed_count", s.machines.removed_count);
+  a.vec("machines.factory_next", s.machines.factory_next);
+  a.vec("machines.factory_placed", s.machines.factory_placed);
+  a.vec("machines.factory_failed", s.machines.factory_failed);
+  a.vec("machines.factory_mass", s.machines.factory_mass);
+  a.vec("machines.factory_due_mass", s.machines.factory_due_mass);
+  a.pod("machines.removals", s.machines.removals);
   a.pod("next_sphere_id", s.next_sphere_id);
   a.pod("time", s.time);
   a.pod("step", s.step);

@@ -19,6 +19,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "io/scenario_machines.hpp"
 #include "io/toml_reader.hpp"
 
 namespace wheatdem::io {
@@ -498,7 +499,8 @@ std::string estimate_text(const TimeStepEstimate& e) {
 // The schema: the keys each table allows (docs/scenario-reference.md describes each).
 const std::vector<std::string> kTopLevelKeys = {"simulation", "output", "contact",       "material", "pair_default",
                                                 "pair",       "plane",  "mesh",          "spheres",  "body_template",
-                                                "bodies",     "bond_type", "bonds"};
+                                                "bodies",     "bond_type", "bonds",        "region",   "domain",
+                                                "factory"};
 const std::vector<std::string> kBodyTemplateKeys = {"name", "spheres", "material", "mass"};
 const std::vector<std::string> kBodiesKeys = {"template", "group", "positions", "orientation_deg", "velocity",
                                               "angular_velocity", "fixed"};
@@ -826,6 +828,7 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
   }
 
   // --- [[bond_type]] and [[bonds]] ---
+  declare_factory_groups(root, groups);  // factories' groups may have bond types
   std::vector<std::string> bond_type_names;
   std::vector<std::array<int, 2>> bond_type_groups;
   const auto bond_type_tables = tables_of(ctx, root, "bond_type");
@@ -922,11 +925,15 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
       }
     }
   }
+  sc.machines = read_machines(ctx, root, mats, groups, base_dir, model, sc.seed);
   sc.group_names = groups.names;
 
   // --- time step ---
-  const double impact_speed = max_impact_speed > 0.0 ? max_impact_speed : automatic_impact_speed(model, sc.state);
-  sc.dt_estimate = estimate_time_step(model, sc.state, impact_speed);
+  // Factories' items count as if present from the start (engine/machines.hpp).
+  const State sized = sc.machines.factories.empty() ? State{} : with_factory_probes(model, sc.state, sc.machines);
+  const State& present = sc.machines.factories.empty() ? sc.state : sized;
+  const double impact_speed = max_impact_speed > 0.0 ? max_impact_speed : automatic_impact_speed(model, present);
+  sc.dt_estimate = estimate_time_step(model, present, impact_speed);
   const TimeStepEstimate& est = sc.dt_estimate;
   const bool have_estimate = std::isfinite(est.limit) && est.limit > 0.0;
   sc.time_step_given = time_step.has_value();

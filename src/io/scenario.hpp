@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/machines.hpp"
 #include "engine/model.hpp"
 #include "engine/state.hpp"
 #include "engine/timestep.hpp"
@@ -52,6 +53,7 @@ struct Scenario {
   std::vector<std::string> warnings;
   std::vector<BondFormation> bond_formations;  // pending, in file order
   std::vector<std::string> group_names;        // index = the group ids of State::group_of_id
+  Machines machines;  // [[region]], [domain], [[factory]] (io/scenario_machines.cpp)
 };
 
 // Parses the file, applies `overrides` ("dotted.key=toml_value", e.g. "simulation.duration=0.1",

@@ -265,13 +265,20 @@ void write_spheres_vtp(const std::filesystem::path& file, const State& state) {
 
 void write_bonds_vtp(const std::filesystem::path& file, const Model& model, const State& state) {
   const BondState& bs = state.bonds;
-  const std::size_t nb = bs.count();
+  // Bonds taken out with a removed sphere (broken = 2, engine/removal.hpp) are not drawn: their
+  // spheres are gone. The others keep their stable bond id.
+  std::vector<std::int64_t> shown;
+  shown.reserve(bs.count());
+  for (std::size_t k = 0; k < bs.count(); ++k)
+    if (bs.broken[k] != 2) shown.push_back(static_cast<std::int64_t>(k));
+  const std::size_t nb = shown.size();
   FrameBuffers& buffers = frame_buffers();
   // Two points a bond (the centres of its spheres), one line cell each.
   std::vector<Vec3>& points = buffers.vec3;
   points.resize(2 * nb);
-  for (std::size_t k = 0; k < nb; ++k) {
-    for (const auto& [id, at] : {std::pair{bs.sphere_a[k], 2 * k}, std::pair{bs.sphere_b[k], 2 * k + 1}}) {
+  for (std::size_t q = 0; q < nb; ++q) {
+    const std::size_t k = static_cast<std::size_t>(shown[q]);
+    for (const auto& [id, at] : {std::pair{bs.sphere_a[k], 2 * q}, std::pair{bs.sphere_b[k], 2 * q + 1}}) {
       if (id < 0 || static_cast<std::size_t>(id) >= state.slot_of_id.size() || state.slot_of_id[id] < 0)
         throw std::runtime_error("cannot write " + file.string() + ": bond " + std::to_string(k) + " names sphere " +
                                  std::to_string(id) + ", which does not exist");
@@ -290,21 +297,23 @@ void write_bonds_vtp(const std::filesystem::path& file, const Model& model, cons
   {
     // Force and moment the bond puts on its sphere a (N, N m), space frame; zero once broken.
     std::vector<Vec3> force(nb), moment(nb);
-    for (std::size_t k = 0; k < nb; ++k) {
-      force[k] = bs.force_n[k] * bs.axis[k] + bs.force_t[k];
-      moment[k] = bs.moment_n[k] * bs.axis[k] + bs.moment_t[k];
+    std::vector<double> utilisation(nb);
+    std::vector<std::uint8_t> broken(nb);
+    std::vector<std::int32_t> type(nb);
+    for (std::size_t q = 0; q < nb; ++q) {
+      const std::size_t k = static_cast<std::size_t>(shown[q]);
+      force[q] = bs.force_n[k] * bs.axis[k] + bs.force_t[k];
+      moment[q] = bs.moment_n[k] * bs.axis[k] + bs.moment_t[k];
+      utilisation[q] = bs.utilisation[k];
+      broken[q] = bs.broken[k];
+      type[q] = bs.type[k];
     }
     b.data_array("        ", "Float64", "force", 3, bytes_of(force));
     b.data_array("        ", "Float64", "moment", 3, bytes_of(moment));
-  }
-  // max(sigma / sigma_c, tau / tau_c) at the last step: 1 is breaking.
-  b.data_array("        ", "Float64", "utilisation", 1, bytes_of(bs.utilisation));
-  b.data_array("        ", "UInt8", "broken", 1, bytes_of(bs.broken));
-  {
-    std::vector<std::int64_t> ids(nb);
-    std::iota(ids.begin(), ids.end(), std::int64_t{0});
-    b.data_array("        ", "Int64", "bond_id", 1, bytes_of(ids));
-    std::vector<std::int32_t> type(bs.type.begin(), bs.type.end());
+    // max(sigma / sigma_c, tau / tau_c) at the last step: 1 is breaking.
+    b.data_array("        ", "Float64", "utilisation", 1, bytes_of(utilisation));
+    b.data_array("        ", "UInt8", "broken", 1, bytes_of(broken));
+    b.data_array("        ", "Int64", "bond_id", 1, bytes_of(shown));
     b.data_array("        ", "Int32", "bond_type", 1, bytes_of(type));
   }
   (void)model;

@@ -1,0 +1,32 @@
+// The run driver's part of the region sensors, the domain box and factories: one CSV time
+// series per region (region_NAME.csv) and their final figures in summary.json.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "engine/machines.hpp"
+#include "io/csv.hpp"
+#include "io/json.hpp"
+
+namespace wheatdem::app {
+
+class MachineOutputs {
+ public:
+  // Creates region_NAME.csv in `dir` for every region: time_s, then mass_GROUP_kg and
+  // count_GROUP for each group the region reports.
+  MachineOutputs(const std::filesystem::path& dir, const Machines& machines);
+
+  // One row per region: what is inside now, or what it has collected so far (remove = true).
+  void write_row(const State& state);
+  void flush();
+
+  // "regions", "domain" and "factories" members of the summary (none when there are none).
+  void add_summary(io::Json& summary, const State& state) const;
+
+ private:
+  const Machines& machines_;
+  std::vector<io::CsvWriter> csv_;
+};
+
+}  // namespace wheatdem::app

@@ -1,0 +1,26 @@
+// What the region sensors, the domain box and the factories (engine/machines.hpp) have counted
+// so far. It lives in the State, so that a checkpoint carries it and a resumed run continues
+// its totals bit-identically; its layout is set by the Machines it belongs to.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace wheatdem {
+
+struct MachineTally {
+  // ((nregion + 1) x ngroup), row-major: the mass (kg) and number of bodies and lone spheres
+  // that each remove-on-entry region collected, per group; the last row is what left through
+  // the domain box. Rows of regions that only count what is inside stay zero.
+  std::vector<double> removed_mass;         // kg
+  std::vector<std::int64_t> removed_count;  // bodies + lone spheres
+  // (nfactory) each factory's progress.
+  std::vector<std::int64_t> factory_next;    // index of the next item it will try to place
+  std::vector<std::int64_t> factory_placed;  // items placed
+  std::vector<std::int64_t> factory_failed;  // items that found no free spot (not retried)
+  std::vector<double> factory_mass;          // kg placed
+  std::vector<double> factory_due_mass;      // kg of the items due so far, placed or not (mass-rate schedule)
+  std::int64_t removals = 0;  // calls of remove_from_state: invalidates caches of bonded fragments
+};
+
+}  // namespace wheatdem
