@@ -264,3 +264,66 @@ TEST_F(Cli, BenchPrintsSphereStepsPerSecond) {
   EXPECT_GT(std::stod(r.output.substr(at + 19)), 0.0);
   EXPECT_EQ(wheatdem("bench nosuch", dir).exit_code, 2);
 }
+
+namespace {
+
+// The number at a path of keys in a JSON text: each key is looked for after the previous one
+// (enough for wheatdem's summaries, whose members come in a fixed order).
+double json_at(const std::string& json, std::initializer_list<const char*> path) {
+  std::size_t at = 0;
+  for (const char* key : path) {
+    std::string quoted(1, '"');
+    quoted.append(key).push_back('"');
+    at = json.find(quoted, at);
+    if (at == std::string::npos) return -1e300;
+    at += quoted.size();
+  }
+  return std::stod(json.substr(json.find(':', at) + 1));
+}
+
+}  // namespace
+
+// examples/collection_box.toml: a hopper's 50 grains all end in the bin, counted once; the
+// chaff is collected or blown out of the domain; the belt's chains of four bonded grains lay
+// the feed mass within half a chain and leave the domain whole; nothing is left at the end,
+// and a run resumed from a checkpoint taken half way ends in the same state with the same totals.
+TEST_F(Cli, CollectionBoxExampleCountsEverythingOnce) {
+  const std::string example = "'" WHEATDEM_SOURCE_DIR "/examples/collection_box.toml'";
+  const CliRun r = wheatdem("run " + example + " --out res --quiet", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string s = slurp(dir / "res" / "summary.json");
+  EXPECT_EQ(json_at(s, {"spheres"}), 0) << s;
+  EXPECT_EQ(json_at(s, {"regions", "bin", "count", "grain"}), 50) << s;
+  EXPECT_EQ(json_at(s, {"factories", "hopper", "placed"}), 50) << s;
+  EXPECT_EQ(json_at(s, {"regions", "bin", "count", "chaff"}) + json_at(s, {"domain", "removed_count", "chaff"}), 10) << s;
+  EXPECT_EQ(json_at(s, {"domain", "removed_count", "stalk"}), 4 * json_at(s, {"factories", "belt", "placed"})) << s;
+  const double chains = json_at(s, {"factories", "belt", "placed"});
+  const double laid = json_at(s, {"factories", "belt", "placed_mass_kg"});
+  EXPECT_GT(chains, 5);
+  EXPECT_LE(std::fabs(laid - 0.0005), 0.5 * laid / chains) << "feed mass 0.5 g within half a chain";
+  EXPECT_NEAR(json_at(s, {"domain", "removed_mass_kg", "stalk"}), laid, 1e-15);
+  // The bin's time series ends at the summary's count; the last frame shows no sphere.
+  const std::string csv = slurp(dir / "res" / "region_bin.csv");
+  EXPECT_EQ(csv.rfind("time_s,mass_grain_kg,mass_chaff_kg,count_grain,count_chaff\n", 0), 0u) << csv.substr(0, 80);
+  EXPECT_NE(csv.find(",50,"), std::string::npos);
+  const std::string last = slurp(dir / "res" / "frames" / "spheres_00020.vtp");
+  EXPECT_NE(last.find("NumberOfPoints=\"0\""), std::string::npos);
+
+  ASSERT_EQ(wheatdem("run " + example + " --out half --quiet --set simulation.duration=0.2 --checkpoint-every 0.1", dir)
+                .exit_code,
+            0);
+  const CliRun rest = wheatdem("run " + example + " --out rest --quiet --resume half/checkpoint.bin", dir);
+  ASSERT_EQ(rest.exit_code, 0) << rest.output;
+  const std::string t = slurp(dir / "rest" / "summary.json");
+  auto from = [](const std::string& text, const char* key) {
+    const auto at = text.find(key);
+    return at == std::string::npos ? std::string("none") : text.substr(at, 40);
+  };
+  EXPECT_EQ(from(t, "\"state_hash\""), from(s, "\"state_hash\""));
+  auto section = [](const std::string& text) {
+    const auto a = text.find("\"regions\""), b = text.find("\"frames\"");
+    return a == std::string::npos || b == std::string::npos ? std::string("none") : text.substr(a, b - a);
+  };
+  EXPECT_EQ(section(t), section(s)) << "the totals continue across the checkpoint";
+  EXPECT_NE(section(slurp(dir / "half" / "summary.json")), section(s));
+}

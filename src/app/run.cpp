@@ -138,6 +138,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   const std::int64_t checkpoint_every =
       options.checkpoint_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(options.checkpoint_interval / model.dt))
                                         : 0;
+  double sphere_steps = 0.0;
   for (std::int64_t k = first_step; k <= total_steps; ++k) {
     // Bonds formed on a schedule: between steps, so that step() itself never changes shape.
     while (next_formation < formations.size() && formations[next_formation].time <= state.time + 0.5 * model.dt) {
@@ -146,6 +147,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
       fmt::print("t = {:.6g} s: formed {} bonds of type '{}'\n", state.time, made,
                  model.bond_types[static_cast<std::size_t>(f.type)].name);
     }
+    sphere_steps += static_cast<double>(state.sphere_count());  // factories and removal change it
     step(model, state);
     if (have_machines) machine_stage(model, sc.machines, state, machine_work);
     if (!state.status.ok()) {
@@ -170,13 +172,15 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     }
   }
   if (options.progress && tty) fmt::print(stderr, "\n");
+  for (std::size_t f = 0; f < sc.machines.factories.size(); ++f)
+    if (state.machines.factory_failed[f] > 0)
+      fmt::print("warning: factory '{}': {} of {} items found no free spot and were not placed\n",
+                 sc.machines.factories[f].name, state.machines.factory_failed[f],
+                 state.machines.factory_failed[f] + state.machines.factory_placed[f]);
   report.wall_seconds = seconds_since(t0);
   report.steps = state.step;
   report.simulated_time = state.time;
-  report.sphere_steps_per_s = report.wall_seconds > 0
-                                  ? static_cast<double>(state.step - first_step + 1) *
-                                        static_cast<double>(state.sphere_count()) / report.wall_seconds
-                                  : 0.0;
+  report.sphere_steps_per_s = report.wall_seconds > 0 ? sphere_steps / report.wall_seconds : 0.0;
   csv.flush();
   machine_outputs.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);

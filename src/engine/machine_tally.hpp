@@ -15,7 +15,7 @@ struct MachineTally {
   std::vector<double> removed_mass;         // kg
   std::vector<std::int64_t> removed_count;  // bodies + lone spheres
   // (nfactory) each factory's progress.
-  std::vector<std::int64_t> factory_next;    // index of the next item it will try to place
+  std::vector<std::int64_t> factory_next;    // index of the next item it will try to place (INT64_MAX: done)
   std::vector<std::int64_t> factory_placed;  // items placed
   std::vector<std::int64_t> factory_failed;  // items that found no free spot (not retried)
   std::vector<double> factory_mass;          // kg placed

@@ -17,6 +17,9 @@
 namespace wheatdem {
 namespace {
 
+// MachineTally::factory_next of a mass-rate factory that has laid its feed mass.
+constexpr std::int64_t kFactoryDone = std::numeric_limits<std::int64_t>::max();
+
 // --- elements: bodies and lone spheres -----------------------------------------------------
 
 struct Element {
@@ -489,6 +492,7 @@ MachineEvents machine_stage(const Model& model, const Machines& machines, State&
       const Factory& f = machines.factories[fi];
       for (;;) {
         const std::int64_t k = tally.factory_next[fi];
+        if (k == kFactoryDone) break;
         double due = 0.0;
         Assembly a;
         const Assembly* ap = nullptr;
@@ -508,7 +512,10 @@ MachineEvents machine_stage(const Model& model, const Machines& machines, State&
           ap = &a;
         }
         const ItemShape shape = factory_item_shape(model, f, ap);
-        if (f.times.empty() && !(f.rate > 0.0) && tally.factory_due_mass[fi] + 0.5 * shape.mass > f.feed_mass) break;
+        if (f.times.empty() && !(f.rate > 0.0) && tally.factory_due_mass[fi] + 0.5 * shape.mass > f.feed_mass) {
+          tally.factory_next[fi] = kFactoryDone;  // the feed is laid: never build another item
+          break;
+        }
         tally.factory_next[fi] = k + 1;
         tally.factory_due_mass[fi] += shape.mass;
         if (placer.place(f, k, shape, ap)) {
