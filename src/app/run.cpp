@@ -16,6 +16,7 @@
 
 #include "app/peaks.hpp"
 #include "engine/kinematics.hpp"
+#include "app/sensors.hpp"
 #include "engine/step.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv.hpp"
@@ -124,6 +125,13 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   io::CsvWriter csv(staging / "timeseries.csv",
                     {"time_s", "kinetic_energy_J", "rotational_energy_J", "potential_energy_J", "sphere_contacts",
                      "wall_contacts", "neighbour_builds"});
+  // Region sensors, the domain box and factories (engine/machines.hpp): a fresh run lets them
+  // act once before the first step; a resumed one did so before its checkpoint was written.
+  init_machine_tally(sc.machines, state);
+  MachineWork machine_work;
+  MachineOutputs machine_outputs(staging, sc.machines);
+  const bool have_machines = !sc.machines.empty();
+  if (have_machines && state.step == 0) machine_stage(model, sc.machines, state, machine_work);
   int frame = 0;
   auto write_output = [&] {
     const double row[] = {state.time,
@@ -134,6 +142,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
                           static_cast<double>(wall_contact_count(state)),
                           static_cast<double>(state.neighbours.builds)};
     csv.row(row);
+    if (have_machines) machine_outputs.write_row(state);
     if (!sc.output.vtk) return;
     const std::string f = fmt::format("frames/spheres_{:05d}.vtp", frame);
     io::write_spheres_vtp(staging / f, state);
@@ -178,6 +187,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   const std::int64_t checkpoint_every =
       options.checkpoint_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(options.checkpoint_interval / model.dt))
                                         : 0;
+  double sphere_steps = 0.0;
   for (std::int64_t k = first_step; k <= total_steps; ++k) {
     // Bonds formed on a schedule: between steps, so that step() itself never changes shape.
     while (next_formation < formations.size() && formations[next_formation].time <= state.time + 0.5 * model.dt) {
@@ -186,7 +196,9 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
       fmt::print("t = {:.6g} s: formed {} bonds of type '{}'\n", state.time, made,
                  model.bond_types[static_cast<std::size_t>(f.type)].name);
     }
+    sphere_steps += static_cast<double>(state.sphere_count());  // factories and removal change it
     step(model, state);
+    if (have_machines) machine_stage(model, sc.machines, state, machine_work);
     if (!state.status.ok()) {
       report.ok = false;
       report.failure = fmt::format("numerical trouble at t = {:.6g} s (step {}): {} spheres with a non-finite position; "
@@ -210,15 +222,18 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     }
   }
   if (options.progress && tty) fmt::print(stderr, "\n");
+  for (std::size_t f = 0; f < sc.machines.factories.size(); ++f)
+    if (state.machines.factory_failed[f] > 0)
+      fmt::print("warning: factory '{}': {} of {} items found no free spot and were not placed\n",
+                 sc.machines.factories[f].name, state.machines.factory_failed[f],
+                 state.machines.factory_failed[f] + state.machines.factory_placed[f]);
   report.wall_seconds = seconds_since(t0);
   report.steps = state.step;
   report.simulated_time = state.time;
-  report.sphere_steps_per_s = report.wall_seconds > 0
-                                  ? static_cast<double>(state.step - first_step + 1) *
-                                        static_cast<double>(state.sphere_count()) / report.wall_seconds
-                                  : 0.0;
+  report.sphere_steps_per_s = report.wall_seconds > 0 ? sphere_steps / report.wall_seconds : 0.0;
   csv.flush();
   if (force_csv) force_csv->flush();
+  machine_outputs.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
 
   // Every bond break, in the order they happened (SPEC 1.3).
@@ -276,6 +291,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
     bonds["broken_shear"] = shear;
     summary["bonds"] = std::move(bonds);
   }
+  machine_outputs.add_summary(summary, state);
   summary["frames"] = static_cast<std::int64_t>(frame);
   if (!sensed.empty()) {
     // Per recorded mesh: the largest |component| seen and the largest |F_x| peaks (app/peaks.hpp).

@@ -10,6 +10,7 @@
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
 #include "engine/kinematics.hpp"
+#include "engine/machine_tally.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -126,6 +127,7 @@ struct State {
   double mesh_drift = 0.0;  // m, bound on any mesh point's displacement since the last build; derived
 
   NeighbourList neighbours;
+  MachineTally machines;  // totals of region sensors, the domain box and factories (machines.hpp)
 
   std::int64_t next_sphere_id = 0;  // id the next added sphere gets
   double time = 0.0;       // s
