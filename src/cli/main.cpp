@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/bench.hpp"
+#include "app/plant_command.hpp"
 #include "app/run.hpp"
 #include "io/builtin_scenarios.hpp"
 #include "io/checkpoint.hpp"
@@ -95,6 +96,19 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--steps", bench.timed_steps, "timed steps (default 5000)");
   bench_cmd->add_option("--warm", bench.warm_steps, "untimed steps before timing (default 1000)");
 
+  wheatdem::app::PlantCommandOptions plant;
+  CLI::App* plant_cmd = app.add_subcommand("plant", "build a wheat plant from variety data; write VTK and plant.json");
+  plant_cmd->add_option("--variety", plant.variety, "a built-in variety: LC2, LM35, XKH9 (default LM35)");
+  plant_cmd->add_option("--variety-file", plant.variety_file, "a variety file of your own (TOML, as data/varieties/)");
+  plant_cmd->add_option("--seed", plant.seed, "seed of sampled plants (default 1)");
+  plant_cmd->add_option("--variation", plant.variation, "off (the mean plant, default) or sampled");
+  plant_cmd->add_option("--joint-height", plant.joint_height, "put a stalk joint this high above the base (m)");
+  plant_cmd->add_option("--out", plant.out, "results folder (default results/plant_<variety>)");
+  plant_cmd->add_option("--count", plant.count, "build this many plants in a row and print the time taken");
+  bool plant_no_vtk = false;
+  plant_cmd->add_flag("--no-vtk", plant_no_vtk, "skip the VTK files");
+  CLI::App* varieties_cmd = app.add_subcommand("varieties", "list the built-in wheat varieties and their sources");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -103,6 +117,15 @@ int main(int argc, char** argv) {
   try {
     if (*bench_cmd) {
       wheatdem::app::run_bench(bench);
+      return 0;
+    }
+    if (*plant_cmd) {
+      plant.vtk = !plant_no_vtk;
+      wheatdem::app::run_plant_command(plant);
+      return 0;
+    }
+    if (*varieties_cmd) {
+      wheatdem::app::print_varieties();
       return 0;
     }
     if (*list_cmd) {

@@ -228,9 +228,9 @@ void write_spheres_vtp(const std::filesystem::path& file, const State& state) {
               [&ids = state.sphere_id](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
   }
 
-  // 3 Vec3 arrays, radius, id, connectivity, offsets (8 bytes each), material and body (4),
-  // orientation (32).
-  VtpBuilder b(n * (3 * sizeof(Vec3) + 4 * 8 + 8 + sizeof(Quat)) + 8);
+  // 3 Vec3 arrays, radius, id, connectivity, offsets (8 bytes each), material, body and group
+  // (4), orientation (32).
+  VtpBuilder b(n * (3 * sizeof(Vec3) + 4 * 8 + 12 + sizeof(Quat)) + 8);
   b.text("    <FieldData>\n");
   const ByteSpan time_s{reinterpret_cast<const unsigned char*>(&state.time), sizeof state.time};
   b.data_array("      ", "Float64", "TimeValue", 1, time_s, 1);
@@ -242,6 +242,18 @@ void write_spheres_vtp(const std::filesystem::path& file, const State& state) {
   b.data_array("        ", "Float64", "angular_velocity", 3, permuted(state.omega, order, buffers.vec3));
   b.data_array("        ", "Int32", "material", 1, permuted(state.material, order, buffers.int32));
   b.data_array("        ", "Int64", "id", 1, permuted(state.sphere_id, order, buffers.int64));
+  // The user group of each sphere (a plant's organ kind: stalk, spike axis, connector, grain),
+  // to colour by in ParaView.
+  {
+    std::vector<std::int32_t> group(n);
+    bool known = true;  // every id has a group (a hand-made State may not)
+    for (std::size_t k = 0; k < n && known; ++k) {
+      const std::int64_t id = state.sphere_id[order.empty() ? k : order[k]];
+      known = id >= 0 && static_cast<std::size_t>(id) < state.group_of_id.size();
+      if (known) group[k] = state.group_of_id[static_cast<std::size_t>(id)];
+    }
+    if (known && n > 0) b.data_array("        ", "Int32", "group", 1, bytes_of(group));
+  }
   // Rigid bodies: each sphere's body index (-1 for a lone sphere) and its body's orientation
   // quaternion (w, x, y, z; identity for a lone sphere).
   if (state.bodies.count() > 0 && state.sphere_body.size() == n) {

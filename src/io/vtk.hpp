@@ -20,7 +20,7 @@ namespace wheatdem::io {
 
 // Spheres as points with one vertex cell each, and point data
 //   radius (m), velocity (m/s, 3 components), angular_velocity (rad/s, 3), material (Int32),
-//   id (Int64, State::sphere_id)
+//   id (Int64, State::sphere_id), group (Int32, the user group: a plant's organ kind)
 // and field data TimeValue (s, State::time). Points are written in stable-id order, not slot
 // order: the neighbour search permutes slots, and frames whose point k is the same sphere can
 // be compared, differenced and tracked in ParaView.
