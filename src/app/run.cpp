@@ -170,6 +170,8 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   csv.flush();
   if (sc.output.vtk) io::write_pvd(staging / "frames.pvd", pvd);
 
+  for (const auto& [name, text] : sc.result_files) io::write_text_file_atomic(staging / name, text);
+
   // Every bond break, in the order they happened (SPEC 1.3).
   if (state.bonds.count() > 0) {
     auto group_name = [&](int g) {

@@ -201,7 +201,10 @@ void pair_stage_t(const Model& model, State& s) {
         // A broken bond's born overlap (m) is the zero of its contact: shrinking both radii
         // by half of it leaves the arms unchanged and moves the zero (bond.hpp).
         const double off = offset != nullptr ? offset[k] : 0.0;
-        const double rsum = ri + r[j] - off;
+        // The same arithmetic as the law's radii (flush, below): with ri + r[j] - off instead,
+        // rounding let a pair through whose overlap there came out -4e-19, and sqrt(R* delta)
+        // was NaN (a dropped plant's broken stalk joint).
+        const double rsum = (ri - 0.5 * off) + (r[j] - 0.5 * off);
         const bool now = norm2(d) < rsum * rsum;
         if (touching[k] && !now) hist[k] = ContactHistory{};  // a contact ended: rare
         touching[k] = now;

@@ -51,6 +51,8 @@ Json plant_json(const wheat::Plant& plant, const wheat::Variety& v, const wheat:
   j["thousand_grain_mass_g"] = 1000.0 * s.grain_mass * 1000.0;
 
   j["height_m"] = s.height;
+  // Below 1 the upright plant, clamped at its base, buckles under its own weight.
+  j["buckling_gravity_factor"] = wheat::buckling_gravity_factor(plant);
   j["stalk_length_m"] = s.stalk_length;
   j["joint_height_m"] = s.joint_height >= 0.0 ? Json(s.joint_height) : Json(nullptr);
   Json& ins = j["internodes"];

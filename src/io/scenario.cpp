@@ -19,6 +19,7 @@
 
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
+#include "io/scenario_plants.hpp"
 #include "io/toml_reader.hpp"
 
 namespace wheatdem::io {
@@ -498,7 +499,7 @@ std::string estimate_text(const TimeStepEstimate& e) {
 // The schema: the keys each table allows (docs/scenario-reference.md describes each).
 const std::vector<std::string> kTopLevelKeys = {"simulation", "output", "contact",       "material", "pair_default",
                                                 "pair",       "plane",  "mesh",          "spheres",  "body_template",
-                                                "bodies",     "bond_type", "bonds"};
+                                                "bodies",     "bond_type", "bonds",  "plants"};
 const std::vector<std::string> kBodyTemplateKeys = {"name", "spheres", "material", "mass"};
 const std::vector<std::string> kBodiesKeys = {"template", "group", "positions", "orientation_deg", "velocity",
                                               "angular_velocity", "fixed"};
@@ -824,6 +825,10 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
       if (fixed) fix_body(sc.state, b);
     }
   }
+
+  // --- [[plants]] (wheat plants from variety data; io/scenario_plants.cpp). After the bodies,
+  //     before the bond types, so that those can name the plant groups. ---
+  read_plants(ctx, root, base_dir, fallback, groups, sc);
 
   // --- [[bond_type]] and [[bonds]] ---
   std::vector<std::string> bond_type_names;

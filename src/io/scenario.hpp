@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/model.hpp"
@@ -52,6 +53,9 @@ struct Scenario {
   std::vector<std::string> warnings;
   std::vector<BondFormation> bond_formations;  // pending, in file order
   std::vector<std::string> group_names;        // index = the group ids of State::group_of_id
+  // Files the run writes into its results folder as they are (name, text): the plant organ
+  // tables of [[plants]] (io/scenario_plants.hpp), which say what each bond id is.
+  std::vector<std::pair<std::string, std::string>> result_files;
 };
 
 // Parses the file, applies `overrides` ("dotted.key=toml_value", e.g. "simulation.duration=0.1",

@@ -173,6 +173,21 @@ Quat rotation_from_z(const Vec3& d) {
 
 }  // namespace
 
+double largest_axis_diameter(const Variety& v, double spacing) {
+  // Sphere i of a segment sits at i l_n / n with radius k_i D_r / 2; spheres of neighbouring
+  // segments must not overlap, except the bonded pair (the last of one, the first of the next).
+  const int n = v.axis_spheres_per_segment;
+  const std::vector<double>& k = v.axis_radius_coefficients;
+  double limit = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i == n - 1 && j == 0) continue;
+      const double gap = spacing * (1.0 - static_cast<double>(i) / n + static_cast<double>(j) / n);
+      limit = std::min(limit, gap / (0.5 * (k[static_cast<std::size_t>(i)] + k[static_cast<std::size_t>(j)])));
+    }
+  return limit;
+}
+
 double standard_normal(std::mt19937_64& rng) {
   // 1 - u is in (0, 1], so the logarithm is finite.
   const double u1 = 1.0 - unit_uniform(rng);
@@ -256,17 +271,23 @@ PlantDimensions sample_plant(const Variety& v, std::mt19937_64& rng) {
   // Table 2's means; a fit that does not reproduce Table 2 is not used (the mean alone).
   d.ear_length = positive_draw(v.ear_length, s.ear_length_cv, rng);
   const double lr_mm = d.ear_length / kMm, lr_mean_mm = v.ear_length / kMm;
-  const double axis_ratio = v.axis_diameter_fit.reproduces_table2 && v.axis_diameter_fit(lr_mean_mm) > 0.0
-                                ? std::max(kMinSampledFraction, v.axis_diameter_fit(lr_mm) / v.axis_diameter_fit(lr_mean_mm))
-                                : 1.0;
-  const double count_ratio =
-      v.spikelet_count_fit.reproduces_table2 && v.spikelet_count_fit(lr_mean_mm) > 0.0
-          ? std::max(kMinSampledFraction, v.spikelet_count_fit(lr_mm) / v.spikelet_count_fit(lr_mean_mm))
-          : 1.0;
+  // The fits are cubics through scattered data: far from the mean they turn wildly (XKH9's
+  // D_r doubles 30 % above the mean ear length), so only their slope at the mean is used.
+  auto trend = [&](const CubicFit& f) {
+    if (!f.reproduces_table2) return 1.0;
+    const double at = f(lr_mean_mm);
+    const double slope = (3.0 * f.c3 * lr_mean_mm + 2.0 * f.c2) * lr_mean_mm + f.c1;  // per mm
+    if (!(at > 0.0)) return 1.0;
+    return std::max(kMinSampledFraction, 1.0 + slope / at * (lr_mm - lr_mean_mm));
+  };
+  const double axis_ratio = trend(v.axis_diameter_fit), count_ratio = trend(v.spikelet_count_fit);
   d.axis_diameter = positive_draw(v.axis_diameter * axis_ratio, s.axis_diameter_cv, rng);
   d.draws.spikelet_count = v.spikelet_count * count_ratio + s.spikelet_count_sd * standard_normal(rng);
   d.spikelets = std::max(1, static_cast<int>(std::lround(d.draws.spikelet_count)));
   d.spikelet_spacing = v.spikelet_spacing * d.ear_length / v.ear_length;
+  // A thick axis on a short spacing would make neighbouring axis segments overlap: keep the
+  // draw below that limit (it binds about 2.5 standard deviations out).
+  d.axis_diameter = std::min(d.axis_diameter, largest_axis_diameter(v, d.spikelet_spacing));
   d.grain_length = positive_draw(v.grain_length, s.grain_size_cv, rng);
   d.grain_width = positive_draw(v.grain_width, s.grain_size_cv, rng);
   d.grain_thickness = positive_draw(v.grain_thickness, s.grain_size_cv, rng);
@@ -494,6 +515,10 @@ Plant build_plant(const Variety& v, const PlantDimensions& dims, const PlantOpti
     throw std::invalid_argument("plant: the ear needs at least one spikelet, a spacing > 0 and a diameter > 0");
   if (v.axis_radius_coefficients.size() != static_cast<std::size_t>(v.axis_spheres_per_segment))
     throw std::invalid_argument("plant: one axis radius coefficient per axis sphere needed");
+  if (dims.axis_diameter > largest_axis_diameter(v, dims.spikelet_spacing) * (1.0 + 1e-12))
+    throw std::invalid_argument("plant: a spike axis diameter of " + std::to_string(dims.axis_diameter * 1e3) +
+                                " mm is too thick for a spikelet spacing of " + std::to_string(dims.spikelet_spacing * 1e3) +
+                                " mm: neighbouring axis segments would overlap");
 
   Plant plant;
   plant.variety = v.name;
@@ -835,6 +860,79 @@ std::vector<Vec3> plant_grid(const Vec3& origin, int per_row, int rows, double s
 }
 
 // --- checks -------------------------------------------------------------------------------------
+
+double buckling_gravity_factor(const Plant& plant, double g) {
+  // Links bottom up: every stalk segment (the lowest is clamped), then the ear.
+  struct Link {
+    double length = 0.0;       // m
+    double mass = 0.0;         // kg
+    double centre = 0.0;       // m, centre of mass above the link's lower joint
+    double top_spring = 0.0;   // N m/rad, bending stiffness of the joint at its top
+  };
+  std::vector<Link> links;
+  const Assembly& a = plant.assembly;
+  const std::vector<BodyTemplate>& t = plant.parts.templates;
+  double ear_mass = 0.0, ear_moment = 0.0, stalk_top = 0.0;
+  for (std::size_t e = 0; e < a.elements.size(); ++e) {
+    const AssemblyElement& el = a.elements[e];
+    const double m = el.template_index >= 0 ? t[static_cast<std::size_t>(el.template_index)].mass
+                                            : plant.parts.materials[static_cast<std::size_t>(el.material)].density *
+                                                  4.0 / 3.0 * kPi * el.radius * el.radius * el.radius;
+    const Vec3 com = el.template_index >= 0
+                         ? el.position + rotate(el.orientation, t[static_cast<std::size_t>(el.template_index)].centre_of_mass)
+                         : el.position;
+    if (plant.element_organs[e].kind == OrganKind::kStalkSegment) {
+      const BodyTemplate& bt = t[static_cast<std::size_t>(el.template_index)];
+      const double d = 2.0 * bt.sphere_radius.front();
+      Link l;
+      l.length = static_cast<double>(bt.sphere_radius.size()) * kStalkSpacing * d;
+      l.mass = m;
+      l.centre = 0.5 * l.length;
+      links.push_back(l);
+      stalk_top = el.position.z + l.length;
+    } else {
+      ear_mass += m;
+      ear_moment += m * com.z;
+    }
+  }
+  // The bond at the top of each segment (stalk joints in order, the last the neck).
+  std::size_t joint = 0;
+  for (std::size_t k = 0; k < a.bonds.size() && joint < links.size(); ++k)
+    if (plant.bond_organs[k].kind == OrganKind::kStalkJoint) {
+      const BondParameters& b = plant.parts.bond_types[static_cast<std::size_t>(a.bonds[k].type)];
+      links[joint++].top_spring = b.normal_stiffness * b.bending_inertia();
+    }
+  if (ear_mass > 0.0) links.push_back({0.0, ear_mass, ear_moment / ear_mass - stalk_top, 0.0});
+  const std::size_t n = links.size();
+  if (n < 2) return std::numeric_limits<double>::infinity();
+  // Small link angles phi_j (j >= 1; link 0 is clamped): springs (1/2) sum k_j (phi_{j+1} -
+  // phi_j)^2, gravity -(1/2) sum G_j phi_j^2 with G_j = g (m_j c_j + L_j M_above_j). The critical
+  // factor is the smallest lambda that makes K - lambda G singular: bisection on the count of
+  // negative pivots of the tridiagonal K - lambda G.
+  std::vector<double> gdiag(n, 0.0);
+  double above = 0.0;
+  for (std::size_t j = n; j-- > 0;) {
+    gdiag[j] = g * (links[j].mass * links[j].centre + links[j].length * above);
+    above += links[j].mass;
+  }
+  auto unstable = [&](double lambda) {
+    double pivot = 0.0;
+    for (std::size_t j = 1; j < n; ++j) {
+      const double diag = links[j - 1].top_spring + (j + 1 < n ? links[j].top_spring : 0.0) - lambda * gdiag[j];
+      const double off = j > 1 ? links[j - 1].top_spring : 0.0;  // coupling of phi_{j-1} and phi_j
+      pivot = j == 1 ? diag : diag - off * off / pivot;
+      if (pivot <= 0.0) return true;
+    }
+    return false;
+  };
+  double lo = 0.0, hi = 1.0;
+  while (!unstable(hi) && hi < 1e9) hi *= 2.0;
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (unstable(mid) ? hi : lo) = mid;
+  }
+  return lo;
+}
 
 AssemblySpheres assembly_spheres(const Assembly& a, const std::vector<BodyTemplate>& templates) {
   AssemblySpheres out;

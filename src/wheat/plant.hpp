@@ -94,6 +94,10 @@ PlantDimensions mean_plant(const Variety& v);
 // seed gives the same plants with any standard library.
 PlantDimensions sample_plant(const Variety& v, std::mt19937_64& rng);
 
+// The thickest spike axis (D_r, m) whose neighbouring segments, `spacing` (m) apart, do not
+// overlap except at their bonded spheres.
+double largest_axis_diameter(const Variety& v, double spacing);
+
 // Standard normal from two raw 64-bit draws (Box-Muller), independent of <random>'s
 // distributions, whose output the C++ standard leaves to the implementation.
 double standard_normal(std::mt19937_64& rng);
@@ -223,6 +227,13 @@ PlacedAssembly place_plant(const Model& model, State& state, const Assembly& ass
 std::vector<Vec3> plant_grid(const Vec3& origin, int per_row, int rows, double spacing, double row_spacing);
 
 // --- checks ---------------------------------------------------------------------------------
+// Self-weight buckling of a plant clamped at its base: the factor on gravity at which the
+// upright plant loses stability, from a planar linear analysis of the stalk as the chain of
+// rigid segments it is, joined by rotational springs k_n I of its bonds (the bonds' bending
+// stiffness), carrying the segments' weight and the ear (taken rigid) on top. Below 1 the
+// upright plant is unstable under gravity g and falls over. `g` in m/s^2.
+double buckling_gravity_factor(const Plant& plant, double g = 9.81);
+
 // The spheres of an assembly (local indices) in its frame.
 struct AssemblySpheres {
   std::vector<Vec3> position;       // m
