@@ -54,16 +54,27 @@ void run_plant_command(const PlantCommandOptions& o) {
   const std::vector<Vec3> bases = wheat::plant_grid({}, o.count, 1, kRowSpacing, 0.0);
   plants.reserve(po.variation == wheat::Variation::kSampled ? static_cast<std::size_t>(o.count) : 1);
   Assembly shared;
+  double builder_seconds = 0.0;  // making the plants (the wheat layer); the rest is placing them
   for (int k = 0; k < o.count; ++k) {
     if (k == 0 || po.variation == wheat::Variation::kSampled) {
+      const auto tb = std::chrono::steady_clock::now();
       const wheat::PlantDimensions dims =
           po.variation == wheat::Variation::kSampled ? wheat::sample_plant(v, rng) : wheat::mean_plant(v);
       plants.push_back(wheat::build_plant(v, dims, po));
       const wheat::PartsIndex index = wheat::register_plant_parts(model, plants.back().parts, fallback);
       shared = wheat::model_assembly(plants.back(), index);
+      builder_seconds += seconds_since(tb);
     }
     wheat::PlantPlacement where;
     where.base = bases[static_cast<std::size_t>(k)];
+    if (k == 0 && o.count > 1) {
+      // Room for the whole row at once: the State's arrays would otherwise grow (and copy) as
+      // the plants go in. Sampled plants vary a little in size; a tenth more covers them.
+      const wheat::PlantSummary& s0 = plants.front().summary;
+      const auto per = static_cast<std::size_t>(s0.stalk.spheres + s0.spike_axis.spheres + s0.connector.spheres +
+                                                s0.grain.spheres);
+      reserve_spheres(state, per * static_cast<std::size_t>(o.count) * 11 / 10);
+    }
     placed.push_back({k, &plants.back(), wheat::place_plant(model, state, shared, where)});
   }
   const double build_seconds = seconds_since(t0);
@@ -76,6 +87,8 @@ void run_plant_command(const PlantCommandOptions& o) {
   b["spheres"] = static_cast<std::int64_t>(state.sphere_count());
   b["bonds"] = static_cast<std::int64_t>(state.bonds.count());
   b["seconds"] = build_seconds;
+  b["builder_seconds"] = builder_seconds;
+  b["placing_seconds"] = build_seconds - builder_seconds;
   io::write_text_file_atomic(out / "plant.json", j.dump(2) + "\n");
   io::write_text_file_atomic(out / "plant_elements.csv", io::plant_elements_csv(placed));
   io::write_text_file_atomic(out / "plant_bonds.csv", io::plant_bonds_csv(placed));
@@ -90,8 +103,10 @@ void run_plant_command(const PlantCommandOptions& o) {
              s.stalk.spheres + s.spike_axis.spheres + s.connector.spheres + s.grain.spheres,
              plants.front().assembly.bonds.size(), s.height, 1e3 * s.mass_grains, 1e3 * s.total_mass);
   if (o.count > 1)
-    fmt::print("built {} plants ({} spheres, {} bonds) in {:.4f} s ({:.1f} us a plant)\n", o.count,
-               state.sphere_count(), state.bonds.count(), build_seconds, 1e6 * build_seconds / o.count);
+    fmt::print("built {} plants ({} spheres, {} bonds) in {:.4f} s ({:.1f} us a plant): {:.4f} s making them, {:.4f} s "
+               "placing them in the State\n",
+               o.count, state.sphere_count(), state.bonds.count(), build_seconds, 1e6 * build_seconds / o.count,
+               builder_seconds, build_seconds - builder_seconds);
   fmt::print("wrote {}\n", (out / "plant.json").string());
 }
 

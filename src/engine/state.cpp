@@ -32,6 +32,19 @@ std::size_t add_sphere(State& s, double density, int material, double radius, co
   return slot;
 }
 
+void reserve_spheres(State& s, std::size_t spheres) {
+  const std::size_t n = s.position.size() + spheres, ids = static_cast<std::size_t>(s.next_sphere_id) + spheres;
+  for (auto* v : {&s.position, &s.velocity, &s.omega, &s.force, &s.torque}) v->reserve(n);
+  for (auto* v : {&s.radius, &s.mass, &s.inv_mass, &s.inv_inertia}) v->reserve(n);
+  s.material.reserve(n);
+  s.sphere_id.reserve(n);
+  s.sphere_body.reserve(n);
+  s.slot_of_id.reserve(ids);
+  s.group_of_id.reserve(ids);
+  s.wall_count.reserve(n);
+  s.wall_contacts.reserve(n * kMaxWallContacts);
+}
+
 void fix_sphere(State& s, std::int64_t id) {
   if (id < 0 || id >= s.next_sphere_id) throw std::invalid_argument("fix_sphere: no sphere with id " + std::to_string(id));
   const std::size_t k = static_cast<std::size_t>(s.slot_of_id[static_cast<std::size_t>(id)]);

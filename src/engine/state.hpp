@@ -132,6 +132,10 @@ struct State {
 std::size_t add_sphere(State& state, double density, int material, double radius, const Vec3& position,
                        const Vec3& velocity = {}, const Vec3& omega = {}, int group = 0);
 
+// Makes room for `spheres` more spheres (all per-sphere arrays), so that inserting many at
+// once (a thousand plants) does not re-allocate and copy the arrays as they grow. Set-up only.
+void reserve_spheres(State& state, std::size_t spheres);
+
 // Holds a lone sphere fixed (infinite mass and inertia): set-up and tests.
 void fix_sphere(State& state, std::int64_t sphere_id);
 

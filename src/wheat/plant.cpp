@@ -767,8 +767,23 @@ Plant build_plant(const Variety& v, const PlantDimensions& dims, const PlantOpti
         double lo, hi;
       };
       std::vector<Interval> forbidden;
+      // Only spheres near the node can stop a shift of at most `reach_shift`: the unit's
+      // spheres then stay within t_far + reach_shift of the node. If the shift found is more,
+      // it is searched again with a longer reach (rare: a crowded spikelet).
+      const double t_far = t_grain_centre + a;
+      double reach_shift = 2.0 * dims.grain_length;
+      std::vector<const Placed*> near;
+      auto gather = [&] {
+        near.clear();
+        const double reach = t_far + reach_shift + 2.0 * std::max(bw, rc) + 0.5 * dims.internodes.front().diameter +
+                             0.5 * dims.axis_diameter * 2.0;
+        for (const Placed& q : placed)
+          if (norm2(q.x - node) < reach * reach) near.push_back(&q);
+      };
+      gather();
       auto forbid_against = [&](const Vec3& p, double r, bool is_connector) {
-        for (const Placed& q : placed) {
+        for (const Placed* qp : near) {
+          const Placed& q = *qp;
           if (is_connector && q.element == axis_element[static_cast<std::size_t>(s)] &&
               std::abs(q.x.z - node.z) < 1e-12)
             continue;  // its own node sphere: bonded
@@ -781,12 +796,19 @@ Plant build_plant(const Variety& v, const PlantDimensions& dims, const PlantOpti
           if (-bq + root > 0.0) forbidden.push_back({-bq - root, -bq + root});
         }
       };
-      forbid_against(node + t_connector * d, rc, true);
-      for (std::size_t i = 0; i < gc.size(); ++i) forbid_against(node + (t_grain_centre + gc[i]) * d, gr[i], false);
-      std::sort(forbidden.begin(), forbidden.end(), [](const Interval& x, const Interval& y) { return x.lo < y.lo; });
       double shift = 0.0;
-      for (const Interval& iv : forbidden)
-        if (iv.lo < shift && iv.hi > shift) shift = iv.hi;
+      for (;;) {
+        forbidden.clear();
+        forbid_against(node + t_connector * d, rc, true);
+        for (std::size_t i = 0; i < gc.size(); ++i) forbid_against(node + (t_grain_centre + gc[i]) * d, gr[i], false);
+        std::sort(forbidden.begin(), forbidden.end(), [](const Interval& x, const Interval& y) { return x.lo < y.lo; });
+        shift = 0.0;
+        for (const Interval& iv : forbidden)
+          if (iv.lo < shift && iv.hi > shift) shift = iv.hi;
+        if (shift <= reach_shift) break;
+        reach_shift *= 2.0;
+        gather();
+      }
       shift_sum += shift;
       sum.grain_shift_max = std::max(sum.grain_shift_max, shift);
       if (shift > 0.0) ++sum.grains_shifted;
