@@ -381,12 +381,12 @@ void grain_spheres(double length, double equivalent_width, int count, std::vecto
   };
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> c, r;
-  constexpr int kEndSteps = 33;
+  constexpr int kEndSteps = 17;
   for (int i = 0; i < kEndSteps; ++i) {
     const double d = a * (0.30 + 0.65 * i / (kEndSteps - 1));
     if (!(a - d > 0.0) || a - d > b) continue;  // the end sphere must not be the widest
     double lo = 0.3, hi = 1.5;
-    for (int it = 0; it < 40; ++it) {
+    for (int it = 0; it < 32; ++it) {  // s to 3e-10: the volume to well below 1e-6
       const double s = 0.5 * (lo + hi);
       make(d, s, c, r);
       (collinear_union_volume(c, r) > target ? hi : lo) = s;
