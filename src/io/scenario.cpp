@@ -20,8 +20,9 @@
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
 #include "io/scenario_generators.hpp"
-#include "io/scenario_motion.hpp"
 #include "io/scenario_machines.hpp"
+#include "io/scenario_motion.hpp"
+#include "io/scenario_plants.hpp"
 #include "io/toml_reader.hpp"
 
 namespace wheatdem::io {
@@ -503,7 +504,7 @@ std::string estimate_text(const TimeStepEstimate& e) {
 const std::vector<std::string> kTopLevelKeys = {"simulation", "output", "contact",       "material", "pair_default",
                                                 "pair",       "plane",  "mesh",          "spheres",  "body_template",
                                                 "bodies",     "bond_type", "bonds",        "region",   "domain",
-                                                "factory"};
+                                                "factory", "plants"};
 const std::vector<std::string> kBodyTemplateKeys = {"name", "spheres", "material", "mass"};
 const std::vector<std::string> kBodiesKeys = {"template", "group", "positions", "orientation_deg", "velocity",
                                               "angular_velocity", "fixed"};
@@ -839,6 +840,10 @@ Scenario compile(toml::table& root, const Context& ctx, const std::string& defau
       if (fixed) fix_body(sc.state, b);
     }
   }
+
+  // --- [[plants]] (wheat plants from variety data; io/scenario_plants.cpp). After the bodies,
+  //     before the bond types, so that those can name the plant groups. ---
+  read_plants(ctx, root, base_dir, fallback, groups, sc);
 
   // --- [[bond_type]] and [[bonds]] ---
   declare_factory_groups(root, groups);  // factories' groups may have bond types
