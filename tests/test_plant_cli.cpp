@@ -6,11 +6,13 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "io/scenario.hpp"
 #include "io/variety_file.hpp"
@@ -228,4 +230,34 @@ TEST(PlantScenario, ARowOfPlantsRunsAndWritesItsOrganTables) {
   EXPECT_EQ(lines(bonds), 1 + 8 * 106u);
   EXPECT_TRUE(fs::exists(dir / "out/plant_elements.csv"));
   EXPECT_NE(slurp(dir / "out/frames/spheres_00000.vtp").find("Name=\"group\""), std::string::npos);
+}
+
+// Plants laid on a running belt by a plant factory (examples/plants_on_belt.toml): the laid
+// mass is the feed mass within half a plant (the factory lays a plant while the mass so far
+// plus half of it is at most the feed), every plant is whole (39 grains each, one connector
+// per grain), and the region on the belt weighs exactly what was laid.
+TEST(PlantCli, PlantFactoryLaysTheFeedMassOnTheBelt) {
+  ScratchDir dir("wheatdem_plant_belt_");
+  const double feed = 0.005;  // kg: about two LM35 plants of 2.405 g
+  const CliRun r = wheatdem_cli("run '" WHEATDEM_SOURCE_DIR "/examples/plants_on_belt.toml' --quiet --out out "
+                                "--set factory.0.feed_mass=0.005 --set simulation.duration=0.006",
+                                dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = slurp(dir / "out/summary.json");
+  const double placed = json_number(json, "feed", "placed");
+  const double laid = json_number(json, "feed", "placed_mass_kg");
+  const double plant = laid / placed;
+  EXPECT_EQ(placed, 2);
+  EXPECT_LE(std::abs(laid - feed), 0.5 * plant) << "laid " << laid << " kg of a " << feed << " kg feed";
+  EXPECT_EQ(json_number(json, "feed", "failed"), 0);
+  const std::string csv = slurp(dir / "out/region_on_belt.csv");
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  std::stringstream row(last);
+  std::vector<double> v;
+  for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 9u);
+  // The CSV prints 10 significant digits: four values each rounded by up to 5e-11 relative.
+  EXPECT_NEAR(v[1] + v[2] + v[3] + v[4], laid, 1e-9 * laid) << "the region holds every laid element";
+  EXPECT_EQ(v[5], 2 * 39) << "grains";
+  EXPECT_EQ(v[8], 2 * 39) << "connectors";
 }

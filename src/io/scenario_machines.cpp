@@ -5,6 +5,7 @@
 
 #include "engine/assembly.hpp"
 #include "engine/body.hpp"
+#include "io/scenario_plants.hpp"
 
 namespace wheatdem::io::detail {
 namespace {
@@ -18,9 +19,9 @@ const std::vector<std::string> kFactoryKeys = {"name",      "radius",   "materia
                                                "chain",     "group",    "box_min",   "box_max",   "times",
                                                "rate",      "count",    "start",     "stop",      "mass_rate",
                                                "feed_mass", "velocity", "orientation", "orientation_deg", "axis",
-                                               "direction", "seed",     "max_tries"};
+                                               "direction", "seed",     "max_tries", "plant"};
 const std::vector<std::string> kChainKeys = {"template", "count", "pitch", "bond_type", "group"};
-const std::vector<std::string> kAssemblyKinds = {"chain"};
+const std::vector<std::string> kAssemblyKinds = {"chain", "plant"};
 
 // Names end up in file names (region_NAME.csv): keep them to letters, digits, '_' and '-'.
 void check_name(const TableReader& r, const std::string& name) {
@@ -169,7 +170,8 @@ Assembly read_chain(const TableReader& factory, const Context& ctx, GroupIndex& 
 }
 
 Factory read_factory(const Context& ctx, const TableReader& r, std::size_t index, const MaterialIndex& mats,
-                     GroupIndex& groups, const Model& model, std::uint64_t seed) {
+                     GroupIndex& groups, const fs::path& base_dir, Model& model, const PairProperties& fallback,
+                     std::uint64_t seed) {
   Factory f;
   f.name = r.optional_string("name").value_or(fmt::format("factory{}", index));
   check_name(r, f.name);
@@ -180,6 +182,7 @@ Factory read_factory(const Context& ctx, const TableReader& r, std::size_t index
                              "or assembly (bonded structures)",
                              r.label()));
   if (r.has("chain") && !r.has("assembly")) r.fail("chain", "belongs to assembly = \"chain\"");
+  if (r.has("plant") && !r.has("assembly")) r.fail("plant", "belongs to assembly = \"plant\"");
   if (r.has("radius")) {
     f.item = FactoryItem::kSphere;
     f.radius = r.required_number("radius", positive("m"));
@@ -195,9 +198,15 @@ Factory read_factory(const Context& ctx, const TableReader& r, std::size_t index
       if (r.has(k)) r.fail(k, "an assembly's elements carry their own materials and groups");
     f.item = FactoryItem::kAssembly;
     const std::string kind = r.choice("assembly", kAssemblyKinds, std::nullopt);
-    // The one built-in producer; the plant builder adds "plant" here.
-    const Assembly chain = read_chain(r, ctx, groups, model);
-    f.produce = [chain](std::int64_t) { return chain; };
+    if (kind == "plant") {
+      if (r.has("chain")) r.fail("chain", "belongs to assembly = \"chain\", not \"plant\"");
+      // Wheat plants (io/scenario_plants.cpp), their parts registered in the model now.
+      f.produce = read_plant_factory(ctx, r, base_dir, fallback, groups, model, seed + 2000 + index);
+    } else {
+      if (r.has("plant")) r.fail("plant", "belongs to assembly = \"plant\", not \"chain\"");
+      const Assembly chain = read_chain(r, ctx, groups, model);
+      f.produce = [chain](std::int64_t) { return chain; };
+    }
   }
   const Box box = read_box(r);
   f.box_lo = box.lo;
@@ -286,6 +295,8 @@ void declare_factory_groups(const toml::table& root, GroupIndex& groups) {
       groups.id(*g);
     } else if (auto tn = text(*t, "template")) {
       groups.id(*tn);
+    } else if (const toml::node* a = t->get("assembly"); a && a->is_string() && a->as_string()->get() == "plant") {
+      declare_plant_groups(groups);
     } else if (const toml::node* c = t->get("chain"); c && c->is_table()) {
       if (auto cg = text(*c->as_table(), "group"))
         groups.id(*cg);
@@ -298,7 +309,7 @@ void declare_factory_groups(const toml::table& root, GroupIndex& groups) {
 }
 
 Machines read_machines(const Context& ctx, const toml::table& root, const MaterialIndex& mats, GroupIndex& groups,
-                       const fs::path& base_dir, const Model& model, std::uint64_t seed) {
+                       const fs::path& base_dir, Model& model, const PairProperties& fallback, std::uint64_t seed) {
   Machines m;
   // Factories first: they may bring new groups, which regions may then report.
   const auto factory_tables = tables_of(ctx, root, "factory");
@@ -306,7 +317,7 @@ Machines read_machines(const Context& ctx, const toml::table& root, const Materi
   for (std::size_t i = 0; i < factory_tables.size(); ++i) {
     const TableReader r(ctx, *factory_tables[i], fmt::format("factory.{}", i), fmt::format("[[factory]] #{}", i),
                         kFactoryKeys);
-    Factory f = read_factory(ctx, r, i, mats, groups, model, seed);
+    Factory f = read_factory(ctx, r, i, mats, groups, base_dir, model, fallback, seed);
     if (std::find(names.begin(), names.end(), f.name) != names.end())
       r.fail("name", fmt::format("factory name '{}' is used twice", f.name));
     names.push_back(f.name);

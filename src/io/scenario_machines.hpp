@@ -22,8 +22,10 @@ void declare_factory_groups(const toml::table& root, GroupIndex& groups);
 // Reads the three sections. Factories may name new groups (added to `groups`); regions may
 // name only groups that exist once the factories are read. The result's group_names are the
 // final groups. Relative STL paths are resolved against `base_dir`; a factory without a seed
-// gets `seed` + 1000 + its index. Throws ScenarioError naming file, line and key.
+// gets `seed` + 1000 + its index. Plant factories register their plants' parts (materials,
+// pairs with `fallback` where the variety is silent, templates, bond types) in `model`. Throws ScenarioError naming file, line and key.
 Machines read_machines(const Context& ctx, const toml::table& root, const MaterialIndex& mats, GroupIndex& groups,
-                       const std::filesystem::path& base_dir, const Model& model, std::uint64_t seed);
+                       const std::filesystem::path& base_dir, Model& model, const PairProperties& fallback,
+                       std::uint64_t seed);
 
 }  // namespace wheatdem::io::detail

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -75,17 +76,53 @@ void check_plants_apart(const State& s, const std::vector<std::int64_t>& first_i
   }
 }
 
+wheat::OrganGroups organ_groups(GroupIndex& groups) {
+  wheat::OrganGroups og;
+  og.stalk = groups.id(wheat::kStalkGroupName);
+  og.spike_axis = groups.id(wheat::kSpikeAxisGroupName);
+  og.connector = groups.id(wheat::kConnectorGroupName);
+  og.grain = groups.id(wheat::kGrainGroupName);
+  return og;
+}
+
+const std::vector<std::string> kPlantFactoryKeys = {"variety", "variety_file", "variation", "seed", "joint_height",
+                                                    "pool"};
+
+// The variety a table names: `variety` (built-in) or `variety_file` (relative to base_dir).
+wheat::Variety read_variety_ref(const TableReader& r, const fs::path& base_dir) {
+  if (r.has("variety") == r.has("variety_file"))
+    r.fail_table(fmt::format("key '{}': give either variety (a built-in: {}) or variety_file, not {}", r.path(),
+                             quoted_list(builtin_variety_names()), r.has("variety") ? "both" : "neither"));
+  wheat::Variety v;
+  if (r.has("variety")) {
+    const std::string name = *r.optional_string("variety");
+    const auto names = builtin_variety_names();
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      r.fail("variety", fmt::format("unknown variety '{}'; known varieties: {}{}", name, quoted_list(names),
+                                    did_you_mean(name, names, "").starts_with("did you mean")
+                                        ? "; " + did_you_mean(name, names, "")
+                                        : std::string()));
+    v = builtin_variety(name);
+  } else {
+    const fs::path given(*r.optional_string("variety_file"));
+    const fs::path file = given.is_absolute() ? given : base_dir / given;
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      r.fail("variety_file", fmt::format("variety file not found: '{}' (relative paths are resolved against the "
+                                         "scenario's folder '{}')",
+                                         file.string(), base_dir.string()));
+    v = load_variety_file(file);  // its own errors name its own file and line
+  }
+  return v;
+}
+
 }  // namespace
 
 void read_plants(const Context& ctx, const toml::table& root, const fs::path& base_dir, const PairProperties& fallback,
                  GroupIndex& groups, Scenario& sc) {
   const auto tables = tables_of(ctx, root, "plants");
   if (tables.empty()) return;
-  wheat::OrganGroups og;
-  og.stalk = groups.id(wheat::kStalkGroupName);
-  og.spike_axis = groups.id(wheat::kSpikeAxisGroupName);
-  og.connector = groups.id(wheat::kConnectorGroupName);
-  og.grain = groups.id(wheat::kGrainGroupName);
+  const wheat::OrganGroups og = organ_groups(groups);
 
   // The organ tables point at the built plants: a deque keeps them in place as it grows.
   std::deque<wheat::Plant> plants;
@@ -95,29 +132,7 @@ void read_plants(const Context& ctx, const toml::table& root, const fs::path& ba
   std::size_t total = 0;
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const TableReader r(ctx, *tables[i], fmt::format("plants.{}", i), fmt::format("[[plants]] #{}", i), kPlantKeys);
-    if (r.has("variety") == r.has("variety_file"))
-      r.fail_table(fmt::format("key 'plants.{}': give either variety (a built-in: {}) or variety_file, not {}", i,
-                               quoted_list(builtin_variety_names()), r.has("variety") ? "both" : "neither"));
-    wheat::Variety v;
-    if (r.has("variety")) {
-      const std::string name = *r.optional_string("variety");
-      const auto names = builtin_variety_names();
-      if (std::find(names.begin(), names.end(), name) == names.end())
-        r.fail("variety", fmt::format("unknown variety '{}'; known varieties: {}{}", name, quoted_list(names),
-                                      did_you_mean(name, names, "").starts_with("did you mean")
-                                          ? "; " + did_you_mean(name, names, "")
-                                          : std::string()));
-      v = builtin_variety(name);
-    } else {
-      const fs::path given(*r.optional_string("variety_file"));
-      const fs::path file = given.is_absolute() ? given : base_dir / given;
-      std::error_code ec;
-      if (!fs::is_regular_file(file, ec))
-        r.fail("variety_file", fmt::format("variety file not found: '{}' (relative paths are resolved against the "
-                                           "scenario's folder '{}')",
-                                           file.string(), base_dir.string()));
-      v = load_variety_file(file);  // its own errors name its own file and line
-    }
+    const wheat::Variety v = read_variety_ref(r, base_dir);
     wheat::PlantOptions po;
     po.variation = r.choice("variation", {"off", "sampled"}, std::string("off")) == "sampled" ? wheat::Variation::kSampled
                                                                                               : wheat::Variation::kOff;
@@ -163,6 +178,47 @@ void read_plants(const Context& ctx, const toml::table& root, const fs::path& ba
   check_plants_apart(sc.state, first_id, entry_of_plant, tables, ctx);
   sc.result_files.emplace_back("plant_elements.csv", plant_elements_csv(placed));
   sc.result_files.emplace_back("plant_bonds.csv", plant_bonds_csv(placed));
+}
+
+void declare_plant_groups(GroupIndex& groups) { organ_groups(groups); }
+
+std::function<Assembly(std::int64_t)> read_plant_factory(const Context& ctx, const TableReader& factory,
+                                                         const fs::path& base_dir, const PairProperties& fallback,
+                                                         GroupIndex& groups, Model& model, std::uint64_t default_seed) {
+  const toml::node* pn = factory.find("plant");
+  if (!pn || !pn->is_table())
+    factory.fail("plant", "assembly = \"plant\" needs a table plant = { variety = \"LM35\" } (or variety_file; "
+                          "optional variation, seed, joint_height, pool)");
+  const TableReader r(ctx, *pn->as_table(), factory.key("plant"), factory.label() + " plant", kPlantFactoryKeys);
+  const wheat::Variety v = read_variety_ref(r, base_dir);
+  wheat::PlantOptions po;
+  po.variation = r.choice("variation", {"off", "sampled"}, std::string("off")) == "sampled" ? wheat::Variation::kSampled
+                                                                                            : wheat::Variation::kOff;
+  po.seed = r.has("seed") ? static_cast<std::uint64_t>(*r.optional_integer("seed", 0, std::numeric_limits<std::int64_t>::max()))
+                          : default_seed;
+  po.joint_height = r.has("joint_height") ? r.required_number("joint_height", positive("m")) : -1.0;
+  if (r.has("pool") && po.variation != wheat::Variation::kSampled) r.fail("pool", "applies to variation = \"sampled\" only");
+  // 100 distinct plants cover a 300 g feed of 2.4 g plants once; a larger feed repeats them.
+  const int pool = po.variation == wheat::Variation::kSampled
+                       ? static_cast<int>(r.optional_integer("pool", 1, 10'000).value_or(100))
+                       : 1;
+  const wheat::OrganGroups og = organ_groups(groups);
+  std::mt19937_64 rng(po.seed);
+  auto assemblies = std::make_shared<std::vector<Assembly>>();
+  try {
+    for (int k = 0; k < pool; ++k) {
+      const wheat::PlantDimensions dims =
+          po.variation == wheat::Variation::kSampled ? wheat::sample_plant(v, rng) : wheat::mean_plant(v);
+      const wheat::Plant plant = wheat::build_plant(v, dims, po, og);
+      const wheat::PartsIndex index = wheat::register_plant_parts(model, plant.parts, fallback);
+      assemblies->push_back(wheat::model_assembly(plant, index));
+    }
+  } catch (const std::invalid_argument& e) {
+    r.fail(r.has("joint_height") ? "joint_height" : (r.has("variety") ? "variety" : "variety_file"), e.what());
+  }
+  return [assemblies](std::int64_t k) {
+    return (*assemblies)[static_cast<std::size_t>(k % static_cast<std::int64_t>(assemblies->size()))];
+  };
 }
 
 }  // namespace wheatdem::io::detail

@@ -4,10 +4,13 @@
 // plant groups ("stalk", "spike_axis", "connector", "grain"). Keys: docs/scenario-reference.md.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 
 #include <toml++/toml.h>
 
+#include "engine/assembly.hpp"
 #include "engine/model.hpp"
 #include "io/scenario.hpp"
 #include "io/toml_reader.hpp"
@@ -20,5 +23,20 @@ namespace wheatdem::io::detail {
 // does not name. Throws ScenarioError.
 void read_plants(const Context& ctx, const toml::table& root, const std::filesystem::path& base_dir,
                  const PairProperties& fallback, GroupIndex& groups, Scenario& sc);
+
+// The producer of a [[factory]] with assembly = "plant": its `plant` sub-table (variety or
+// variety_file, variation, seed, joint_height, pool) read, the plants built and their parts
+// registered in `model` now (a run never changes its Model), so that item k is a pure function
+// of k, as resume needs. Identical plants share one assembly; sampled plants come from a pool
+// of `pool` distinct plants, item k taking plant k mod pool. Plants lie along the plant
+// frame's z axis, base at the origin (the factory's orientation turns them). Throws
+// ScenarioError at the factory's keys.
+std::function<Assembly(std::int64_t)> read_plant_factory(const Context& ctx, const TableReader& factory,
+                                                         const std::filesystem::path& base_dir,
+                                                         const PairProperties& fallback, GroupIndex& groups,
+                                                         Model& model, std::uint64_t default_seed);
+
+// Registers the plant organ groups ("stalk", "spike_axis", "connector", "grain") in `groups`.
+void declare_plant_groups(GroupIndex& groups);
 
 }  // namespace wheatdem::io::detail
