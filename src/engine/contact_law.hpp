@@ -4,6 +4,7 @@
 // sphere-wall contacts.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -54,7 +55,10 @@ template <RollingModel kRolling>
                                                             double normal_force_floor) {
   ContactHistory history = history_in;
   const Vec3& n = k.normal;
-  const double sqrt_rd = std::sqrt(k.r_eff * k.overlap);
+  // A pair selected as touching can still arrive with an overlap of -1 ulp (the selection
+  // compares squared distances, the law takes a square root): clamp, so that it gives zero
+  // force instead of a NaN (one max per lane).
+  const double sqrt_rd = std::sqrt(k.r_eff * std::max(k.overlap, 0.0));
   const double s_n = 2.0 * c.e_star * sqrt_rd;  // normal stiffness dF/d(delta), N/m
   const double s_t = 8.0 * c.g_star * sqrt_rd;  // tangential stiffness, N/m
   const double damping = -2.0 * detail::kSqrt5over6 * c.beta;  // >= 0
