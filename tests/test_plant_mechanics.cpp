@@ -24,6 +24,7 @@
 #include "engine/bond.hpp"
 #include "engine/step.hpp"
 #include "plant_test_util.hpp"
+#include "wheat/lab.hpp"
 
 using namespace wheatdem;
 using namespace wheatdem::wheat;
@@ -34,27 +35,6 @@ namespace {
 double step_for(const Model& m, const State& s, double impact_speed) {
   const TimeStepEstimate e = estimate_time_step(m, s, impact_speed);
   return 0.2 * std::min({e.hertz_contact, e.spring_period, e.bond_period});
-}
-
-// Elements `keep` of a plant (and the bonds among them), as an assembly of their own.
-Assembly sub_assembly(const Assembly& a, const std::vector<int>& keep, std::vector<int>& bond_index) {
-  Assembly out;
-  std::vector<int> new_index(a.elements.size(), -1);
-  for (int e : keep) {
-    new_index[static_cast<std::size_t>(e)] = static_cast<int>(out.elements.size());
-    out.elements.push_back(a.elements[static_cast<std::size_t>(e)]);
-  }
-  bond_index.clear();
-  for (std::size_t k = 0; k < a.bonds.size(); ++k) {
-    AssemblyBond b = a.bonds[k];
-    const int ea = new_index[static_cast<std::size_t>(b.element_a)], eb = new_index[static_cast<std::size_t>(b.element_b)];
-    if (ea < 0 || eb < 0) continue;
-    b.element_a = ea;
-    b.element_b = eb;
-    out.bonds.push_back(b);
-    bond_index.push_back(static_cast<int>(k));
-  }
-  return out;
 }
 
 // F(t) = F_max (3 x^2 - 2 x^3), x = t / T: a ramp that starts and ends without a jerk, so that
@@ -193,25 +173,15 @@ TEST(PlantMechanics, StandsClampedForOneSecondWithoutBreakingOrGainingEnergy) {
 TEST(PlantMechanics, PullingAGrainOffBreaksItsJointAtTable5StrengthTimesBondArea) {
   for (const char* name : {"LC2", "LM35", "XKH9"}) {
     const Variety v = io::builtin_variety(name);
-    const Plant p = build_plant(v, mean_plant(v), {});
-    // Spikelet 5's middle grain, its connector and its axis segment.
-    int axis = -1, connector = -1, grain = -1;
-    for (std::size_t e = 0; e < p.element_organs.size(); ++e) {
-      const OrganRecord& r = p.element_organs[e];
-      if (r.kind == OrganKind::kAxisSegment && r.segment == 5) axis = static_cast<int>(e);
-      if (r.kind == OrganKind::kConnector && r.spikelet == 5 && r.grain == 1) connector = static_cast<int>(e);
-      if (r.kind == OrganKind::kGrain && r.spikelet == 5 && r.grain == 1) grain = static_cast<int>(e);
-    }
-    ASSERT_GE(axis, 0);
-    std::vector<int> bonds;
-    Plant part = p;
-    part.assembly = sub_assembly(p.assembly, {axis, connector, grain}, bonds);
-    ASSERT_EQ(bonds.size(), 2u);
-    Model model;
-    model.gravity = {};
-    const PartsIndex index = register_plant_parts(model, part.parts, PairProperties{});
-    State state;
-    const PlacedAssembly placed = insert_assembly(model, state, model_assembly(part, index));
+    // Spikelet 5's middle grain, its connector and its axis segment (the lab's joint specimen).
+    wheat::lab::Specimen sp = wheat::lab::joint_specimen(v, 5, 1);
+    ASSERT_EQ(sp.bonds.size(), 2u);
+    const Plant& p = sp.plant;
+    const std::vector<int>& bonds = sp.bonds;
+    Model& model = sp.model;
+    State& state = sp.state;
+    const PlacedAssembly& placed = sp.placed;
+    const int grain = 2, connector = 1;  // piece elements: axis, connector, grain
     // Pull the grain's middle sphere (at its centre) outward along its axis: the two joint
     // bonds lie on that line, so they carry pure tension.
     const Vec3 out = normalized(p.assembly.elements[static_cast<std::size_t>(grain)].position -
@@ -235,20 +205,15 @@ TEST(PlantMechanics, PullingAGrainOffBreaksItsJointAtTable5StrengthTimesBondArea
 TEST(PlantMechanics, PullingAnInternodeApartBreaksItAtTensileStrengthTimesArea) {
   for (const char* name : {"LC2", "LM35", "XKH9"}) {
     const Variety v = io::builtin_variety(name);
-    const Plant p = build_plant(v, mean_plant(v), {});
-    for (const PlantSummary::Internode& in : p.summary.internodes) {
-      std::vector<int> keep, bonds;
-      for (std::size_t e = 0; e < p.element_organs.size(); ++e)
-        if (p.element_organs[e].kind == OrganKind::kStalkSegment && p.element_organs[e].internode == in.number)
-          keep.push_back(static_cast<int>(e));
-      Plant part = p;
-      part.assembly = sub_assembly(p.assembly, keep, bonds);
-      ASSERT_EQ(static_cast<int>(bonds.size()), in.segments - 1);
-      Model model;
-      model.gravity = {};
-      const PartsIndex index = register_plant_parts(model, part.parts, PairProperties{});
-      State state;
-      const PlacedAssembly placed = insert_assembly(model, state, model_assembly(part, index));
+    const Plant whole = build_plant(v, mean_plant(v), {});
+    for (const PlantSummary::Internode& in : whole.summary.internodes) {
+      wheat::lab::Specimen sp = wheat::lab::internode_specimen(v, in.number);  // the lab's specimen
+      ASSERT_EQ(static_cast<int>(sp.bonds.size()), in.segments - 1);
+      const Plant& p = sp.plant;
+      const std::vector<int>& bonds = sp.bonds;
+      Model& model = sp.model;
+      State& state = sp.state;
+      const PlacedAssembly& placed = sp.placed;
       const InternodeData& data = v.internodes[static_cast<std::size_t>(in.number - 1)];
       const double area = std::numbers::pi * 0.25 * in.diameter * in.diameter;
       const double strength = data.tensile_strength * area;
