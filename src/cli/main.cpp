@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/bench.hpp"
+#include "app/lab_command.hpp"
 #include "app/mesh_tool.hpp"
 #include "app/plant_command.hpp"
 #include "app/run.hpp"
@@ -122,6 +123,28 @@ int main(int argc, char** argv) {
   plant_cmd->add_flag("--no-vtk", plant_no_vtk, "skip the VTK files");
   CLI::App* varieties_cmd = app.add_subcommand("varieties", "list the built-in wheat varieties and their sources");
 
+  wheatdem::app::LabCommandOptions lab;
+  CLI::App* lab_cmd = app.add_subcommand("lab", "run the virtual laboratory (paper 3.1-3.3) on a variety");
+  lab_cmd->add_option("test", lab.test, "tensile, joint, shear, drop, slope, compression or all")->required();
+  lab_cmd->add_option("--variety", lab.variety, "a built-in variety (default LM35)");
+  lab_cmd->add_option("--variety-file", lab.variety_file, "a variety file (e.g. one wheatdem calibrate wrote)");
+  lab_cmd->add_option("--out", lab.out, "results folder (default results/lab_<variety>)");
+  lab_cmd->add_flag("--speed-check", lab.speed_check, "rerun the loading tests at half speed and report the change");
+  lab_cmd->add_option("--internode", lab.internodes, "tensile, shear: only this internode (repeatable)");
+  lab_cmd->add_option("--pair", lab.pairs, "drop, slope: only this pair, e.g. grain-steel (repeatable)");
+  wheatdem::app::CalibrateCommandOptions cal;
+  CLI::App* cal_cmd = app.add_subcommand("calibrate", "search one input until a lab test reads the measured value");
+  cal_cmd->add_option("test", cal.test, "drop (restitution), slope (friction), joint (strength), tensile (strength), stiffness")
+      ->required();
+  cal_cmd->add_option("--variety", cal.variety, "a built-in variety (default LM35)");
+  cal_cmd->add_option("--variety-file", cal.variety_file, "a variety file to start from");
+  cal_cmd->add_option("--pair", cal.pair, "drop, slope: the material pair (default grain-steel)");
+  cal_cmd->add_option("--internode", cal.internode, "tensile, stiffness: the internode (default 1)");
+  cal_cmd->add_option("--target", cal.target, "the value to match, SI (default the measured one)");
+  cal_cmd->add_option("--start", cal.start, "start from this input, SI (default the variety's)");
+  cal_cmd->add_option("--max-runs", cal.max_runs, "at most this many test runs (default 12)");
+  cal_cmd->add_option("--out", cal.out, "calibrated variety file (default <variety>_calibrated_<test>.toml)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -141,6 +164,11 @@ int main(int argc, char** argv) {
       wheatdem::app::run_plant_command(plant);
       return 0;
     }
+    if (*lab_cmd) {
+      wheatdem::app::run_lab_command(lab);
+      return 0;
+    }
+    if (*cal_cmd) return wheatdem::app::run_calibrate_command(cal);
     if (*varieties_cmd) {
       wheatdem::app::print_varieties();
       return 0;

@@ -478,10 +478,16 @@ double measure_restitution(const Variety& v, const std::string& body, const std:
   place_body_spheres(st);
   sc.model.dt = time_step(sc.model, st, v0, s.time_step_fraction);
   const double m = st.bodies.mass[b];
+  // The impact: from the first touch until the body has flown free for `free_flight` (an
+  // elongated body that strikes with one end turns and strikes with the other a few ms
+  // later; a camera sees one collision). The velocity after is the one at the last separation.
+  const double free_flight = 5e-3;  // s; the rebound takes > 100 ms to come back to the plate
   Vec3 before{}, after{};
   bool touched = false, separated = false;
   double t_touch = 0.0, t_sep = 0.0;
+  int contacts = 0;  // contact episodes in the impact
   Vec3 v_prev = st.bodies.velocity[b];
+  bool was_in_contact = false;
   const auto max_steps = static_cast<std::int64_t>(0.2 / sc.model.dt);
   for (std::int64_t k = 0; k < max_steps; ++k) {
     step(sc.model, st);
@@ -489,7 +495,7 @@ double measure_restitution(const Variety& v, const std::string& body, const std:
     // that difference from reading as a contact.
     const Vec3 contact = st.bodies.force[b] - m * sc.model.gravity;
     const bool in_contact = norm(contact) > 1e-9 * m * kG;
-    if (curve && (!separated || st.time < t_sep + (t_sep - t_touch) + 2e-3)) {
+    if (curve) {
       curve->x.push_back(st.time);
       curve->y.push_back(dot(st.bodies.velocity[b], n));
     }
@@ -497,14 +503,19 @@ double measure_restitution(const Variety& v, const std::string& body, const std:
       touched = true;
       before = v_prev;
       t_touch = st.time;
-    } else if (touched && !separated && !in_contact) {
+    }
+    if (in_contact && !was_in_contact) ++contacts;
+    if (touched && was_in_contact && !in_contact) {
       separated = true;
       after = st.bodies.velocity[b];
       t_sep = st.time;
     }
-    if (separated && (!curve || st.time > t_sep + (t_sep - t_touch) + 2e-3)) break;
+    was_in_contact = in_contact;
+    if (separated && !in_contact && st.time > t_sep + free_flight) break;
     v_prev = st.bodies.velocity[b];
   }
+  (void)t_touch;
+  (void)contacts;
   if (!separated) return std::numeric_limits<double>::quiet_NaN();
   if (curve) {
     curve->test = "drop";

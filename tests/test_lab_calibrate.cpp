@@ -1,0 +1,129 @@
+// Calibration (issue 6, beyond the paper) and the lab's command line: `wheatdem lab` writes its
+// table and curves, `wheatdem calibrate` finds an input from a start 30 % off and writes a
+// variety file that `wheatdem plant` and the lab read back.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/variety_file.hpp"
+#include "scratch_dir.hpp"
+#include "wheat/calibrate.hpp"
+
+namespace fs = std::filesystem;
+using namespace wheatdem;
+using namespace wheatdem::wheat;
+using namespace wheatdem::wheat::lab;
+using wheatdem::testing_support::ScratchDir;
+
+namespace {
+struct CliRun {
+  int exit_code;
+  std::string output;
+};
+CliRun wheatdem_cli(const std::string& args, const fs::path& cwd) {
+  const std::string cmd = "cd '" + cwd.string() + "' && OMP_NUM_THREADS=1 '" WHEATDEM_BINARY "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+// From a start 30 % off, each calibration reaches the measured value within 1 % (its
+// tolerance is 0.5 %) in a few runs: friction (slope), joint strength (joint), and the
+// restitution of an end-first grain drop, whose response is far from proportional.
+TEST(LabCalibrate, ConvergesFromAStartThirtyPercentOff) {
+  const Variety v = io::builtin_variety("LM35");
+  struct Case {
+    const char* test;
+    const char* pair;
+    double start;
+  };
+  for (const Case c : {Case{"slope", "grain-steel", 0.7 * 0.51}, Case{"joint", "", 1.3 * 0.30e6},
+                       Case{"drop", "grain-acrylic", 1.3 * 0.57}}) {
+    CalibrationSpec spec;
+    spec.test = c.test;
+    if (*c.pair) spec.pair = c.pair;
+    spec.start = c.start;
+    const CalibrationResult r = calibrate(v, v, spec, LabSettings{}, [&](const CalibrationStep& s) {
+      std::printf("[calibrate] %s run %d: input %.6g -> %.6g (%+.3f %%)\n", c.test, s.run, s.input, s.simulated,
+                  s.error_percent);
+    });
+    EXPECT_TRUE(r.converged) << c.test;
+    EXPECT_LT(std::fabs(r.simulated / r.target - 1.0), 0.01) << c.test;
+    EXPECT_LE(r.steps.size(), 8u) << c.test;
+  }
+}
+
+TEST(LabCalibrate, CalibratedFileCarriesTheNewValueAndReadsBack) {
+  const std::string text = io::builtin_variety_text("LM35");
+  CalibrationSpec spec;
+  spec.test = "drop";
+  spec.pair = "grain-belt";
+  const std::string out = calibrated_variety_text(text, spec, 0.3125, "test");
+  const Variety v = io::load_variety_string(out, "calibrated");
+  for (const PairData& p : v.pairs) {
+    if (p.a == "grain" && p.b == "belt") {
+      EXPECT_EQ(p.properties.restitution, 0.3125);
+    }
+    if (p.a == "grain" && p.b == "steel") {
+      EXPECT_EQ(p.properties.restitution, 0.51);  // others untouched
+    }
+  }
+  spec.test = "tensile";
+  spec.internode = 3;
+  const Variety t = io::load_variety_string(calibrated_variety_text(text, spec, 1.5e6, "test"), "calibrated");
+  EXPECT_DOUBLE_EQ(t.internodes[2].tensile_strength, 1.5e6);
+  EXPECT_DOUBLE_EQ(t.internodes[1].tensile_strength, 1.63e6);
+}
+
+// `wheatdem lab` writes the table as CSV and JSON, and the curves; `wheatdem calibrate` writes
+// a variety file that `wheatdem plant` builds from and whose lab test now reads the target.
+TEST(LabCalibrate, CommandLineLabAndCalibrate) {
+  ScratchDir dir("wheatdem_lab_");
+  const CliRun lab = wheatdem_cli("lab tensile --variety LC2 --internode 1 --out lab", dir.path());
+  ASSERT_EQ(lab.exit_code, 0) << lab.output;
+  const std::string json = slurp(dir / "lab/lab.json");
+  EXPECT_NE(json.find("\"rows\""), std::string::npos);
+  EXPECT_NE(json.find("\"error_percent\""), std::string::npos);
+  EXPECT_NE(json.find("LC2 internode 1 peak force"), std::string::npos);
+  EXPECT_NE(slurp(dir / "lab/lab.csv").find("test,quantity,unit,measured,simulated,error_percent"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "lab/curves/tensile_LC2_internode1.csv"));
+  EXPECT_NE(slurp(dir / "lab/curves/tensile_LC2_internode1.svg").find("peak"), std::string::npos);
+
+  const CliRun cal = wheatdem_cli("calibrate slope --pair grain-steel --variety LM35 --target 0.45 --out cal.toml", dir.path());
+  ASSERT_EQ(cal.exit_code, 0) << cal.output;
+  EXPECT_NE(cal.output.find("converged"), std::string::npos);
+  const Variety v = io::load_variety_file(dir / "cal.toml");
+  double mu = 0.0;
+  for (const PairData& p : v.pairs)
+    if (p.a == "grain" && p.b == "steel") mu = p.properties.friction;
+  EXPECT_NEAR(mu, 0.45, 0.01);  // the sled slides at the input mu (Lab.Slope...)
+  const CliRun plant = wheatdem_cli("plant --variety-file cal.toml --out plant --no-vtk", dir.path());
+  EXPECT_EQ(plant.exit_code, 0) << plant.output;
+  const CliRun again = wheatdem_cli("lab slope --variety-file cal.toml --pair grain-steel --out lab2", dir.path());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  // Measured values still come from the paper's LM35 (0.51); the simulated reads the target.
+  EXPECT_NE(slurp(dir / "lab2/lab.csv").find("LM35 grain-steel friction,-,0.51,0.45"), std::string::npos)
+      << slurp(dir / "lab2/lab.csv");
+
+  EXPECT_EQ(wheatdem_cli("lab nonsense --variety LM35", dir.path()).exit_code, 2);
+  EXPECT_EQ(wheatdem_cli("lab tensile --variety NOPE", dir.path()).exit_code, 2);
+  EXPECT_EQ(wheatdem_cli("calibrate drop --pair grain-nothing --variety LM35", dir.path()).exit_code, 2);
+}
