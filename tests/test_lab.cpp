@@ -60,10 +60,9 @@ TEST(Lab, ShearPeakMatchesTable4) {
 }
 
 // Drop (reported against Table 6 for every pair and variety; calibration closes the gap):
-// each run must end in a rebound, with 0 < e < 1 for the centre's normal velocity... except
-// that an end-first impact may turn spin into rebound, so only e > 0 and finite is asserted,
-// and, reported, a grain dropped with its long axis level and across the fall line (it strikes
-// with its middle sphere, centred on its centre of mass, so it reads close to the input e).
+// each run must end in a measured rebound, 0 <= e (a stalk segment that lands on its side,
+// all its spheres at once, may not leave the plate at all: e = 0), finite. Reported too: the
+// end-first drop (long axis along the fall line), whose rebound comes mostly from the flip.
 TEST(Lab, DropRestitutionReportedForEveryPairAndVariety) {
   for (const char* name : {"LC2", "LM35", "XKH9"}) {
     const Variety v = io::builtin_variety(name);
@@ -71,19 +70,16 @@ TEST(Lab, DropRestitutionReportedForEveryPairAndVariety) {
     print(r);
     ASSERT_EQ(r.rows.size(), drop_pairs().size());
     for (const LabRow& row : r.rows) {
-      EXPECT_TRUE(std::isfinite(row.simulated) && row.simulated > 0.0) << row.quantity;
+      EXPECT_TRUE(std::isfinite(row.simulated) && row.simulated >= 0.0) << row.quantity;
     }
   }
   const Variety v = io::builtin_variety("LM35");
-  LabSettings across;
-  across.drop_axis_azimuth_deg = 90.0;
-  for (const char* wall : {"steel", "belt"}) {
-    double input = 0.0;
-    for (const PairData& p : v.pairs)
-      if (p.a == "grain" && p.b == wall) input = p.properties.restitution;
-    const double e = measure_restitution(v, "grain", wall, across, 0.0);
-    std::printf("[lab] grain on %s, long axis across the fall line: e %.4f (input %.4f)\n", wall, e, input);
-    EXPECT_TRUE(std::isfinite(e) && e > 0.0) << wall;
+  LabSettings along;
+  along.drop_axis_azimuth_deg = 0.0;
+  for (const char* body : {"grain", "stalk"}) {
+    const double e = measure_restitution(v, body, "steel", along, 0.0);
+    std::printf("[lab] %s on steel, end first (long axis along the fall line): e %.4f\n", body, e);
+    EXPECT_TRUE(std::isfinite(e) && e > 0.0) << body;
   }
 }
 

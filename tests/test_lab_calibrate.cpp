@@ -56,7 +56,7 @@ TEST(LabCalibrate, ConvergesFromAStartThirtyPercentOff) {
     double start;
   };
   for (const Case c : {Case{"slope", "grain-steel", 0.7 * 0.51}, Case{"joint", "", 1.3 * 0.30e6},
-                       Case{"drop", "grain-acrylic", 1.3 * 0.57}}) {
+                       Case{"drop", "grain-acrylic", 1.3 * 0.57}, Case{"drop", "stalk-steel", 0.7 * 0.9}}) {
     CalibrationSpec spec;
     spec.test = c.test;
     if (*c.pair) spec.pair = c.pair;
@@ -68,6 +68,21 @@ TEST(LabCalibrate, ConvergesFromAStartThirtyPercentOff) {
     EXPECT_TRUE(r.converged) << c.test;
     EXPECT_LT(std::fabs(r.simulated / r.target - 1.0), 0.01) << c.test;
     EXPECT_LE(r.steps.size(), 8u) << c.test;
+  }
+}
+
+// After calibration every drop pair of LM35 reads its Table 6 value within 1 %.
+TEST(LabCalibrate, EveryDropPairWithinOnePercentAfterCalibration) {
+  const Variety v = io::builtin_variety("LM35");
+  for (const std::string& pair : drop_pairs()) {
+    CalibrationSpec spec;
+    spec.test = "drop";
+    spec.pair = pair;
+    const CalibrationResult r = calibrate(v, v, spec, LabSettings{});
+    std::printf("[calibrate] LM35 %s: input e %.4f reads %.4f (Table 6 %.2f) after %zu runs\n", pair.c_str(), r.input,
+                r.simulated, r.target, r.steps.size());
+    EXPECT_TRUE(r.converged) << pair;
+    EXPECT_LT(std::fabs(r.simulated / r.target - 1.0), 0.01) << pair;
   }
 }
 

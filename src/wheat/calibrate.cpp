@@ -106,7 +106,11 @@ CalibrationResult calibrate(const Variety& variety, const Variety& reference, co
     CalibrationStep st{run, x, y, 100.0 * (y - t) / t};
     out.steps.push_back(st);
     if (on_step) on_step(st);
-    if (!std::isfinite(y)) break;
+    if (!std::isfinite(y)) {
+      out.input = x;
+      out.simulated = y;
+      break;
+    }
     const bool better = out.steps.size() == 1 || std::fabs(y - t) < std::fabs(out.simulated - t);
     if (better) {
       out.input = x;
@@ -134,7 +138,7 @@ CalibrationResult calibrate(const Variety& variety, const Variety& reference, co
         side = -1;
       }
     }
-    double next = x * t / y;
+    double next = y > 0.0 ? x * t / y : in.hi;
     if (bracket) {
       next = x_lo - r_lo * (x_hi - x_lo) / (r_hi - r_lo);
     } else if (have_prev && r != r_prev && x != x_prev) {

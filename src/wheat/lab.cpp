@@ -512,11 +512,14 @@ double measure_restitution(const Variety& v, const std::string& body, const std:
     }
     was_in_contact = in_contact;
     if (separated && !in_contact && st.time > t_sep + free_flight) break;
+    // In contact without a break for 20 ms (a Hertz impact here lasts ~0.1 ms): it has landed
+    // and stays, sliding or resting, with no rebound.
+    if (touched && !separated && in_contact && st.time > t_touch + 0.02) break;
     v_prev = st.bodies.velocity[b];
   }
-  (void)t_touch;
   (void)contacts;
-  if (!separated) return std::numeric_limits<double>::quiet_NaN();
+  // A body that lands and never leaves the plate (within 0.2 s) has no rebound: e = 0.
+  if (!touched) return std::numeric_limits<double>::quiet_NaN();
   if (curve) {
     curve->test = "drop";
     curve->name = fmt::format("drop_{}_{}_{}", v.name, body, wall);
@@ -527,6 +530,7 @@ double measure_restitution(const Variety& v, const std::string& body, const std:
     curve->x_column = "time_s";
     curve->y_column = "normal_velocity_m_per_s";
   }
+  if (!separated) return 0.0;
   return std::fabs(dot(after, n)) / std::fabs(dot(before, n));
 }
 

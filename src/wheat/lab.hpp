@@ -33,9 +33,12 @@ struct LabSettings {
   double compression_depth = 1e-4;  // m, plate travel after first contact (6 % of the grain's radius)
   double drop_height = 0.1;         // m, fall from rest to first contact (1.40 m/s at impact)
   double plate_angle_deg = 45.0;    // inclination of the drop plate
-  // The dropped body's long axis: horizontal, turned this far (deg) from the plate's fall line
-  // about the vertical; 0 puts the long axis along the fall line, so one end strikes first.
-  double drop_axis_azimuth_deg = 0.0;
+  // The dropped body's long axis: level, turned this far (deg) about the vertical from the
+  // plate's fall line. 90 (default): across the fall line, the body lands on its side and does
+  // not turn, so five repeats agree (as the paper's do); 0: along the fall line, one end
+  // strikes first and the body flips (docs/lab.md: its rebound then has a floor near 0.5 that
+  // no input e can move).
+  double drop_axis_azimuth_deg = 90.0;
   double tilt_rate = 0.1;           // rad/s of the slope test's tilt (5.7 deg/s)
   double tilt_start_fraction = 0.85; // the tilt starts at this fraction of atan(mu_measured)
   double slide_threshold = 3e-7;    // m of slip along the plate that counts as sliding (10x the contact's elastic creep)
