@@ -145,6 +145,7 @@ TensileMeasurement run_loading(Model& model, State& st, double speed, double max
   const double limit = s.ramp_time + 1.5 * max_travel / speed + 1e-3;  // s
   double peak = 0.0;
   std::size_t peak_i = 0;
+  bool broken_before = false;
   const auto max_steps = static_cast<std::int64_t>(limit / model.dt) + 1;
   const std::int64_t every = std::max<std::int64_t>(1, max_steps / 4000);
   for (std::int64_t k = 0; k < max_steps; ++k) {
@@ -152,15 +153,20 @@ TensileMeasurement run_loading(Model& model, State& st, double speed, double max
     step(model, st);
     const double f = force_of();
     const double travel = ramp_travel(st.time - t0, s.ramp_time, speed);
-    if (k % every == 0 || f > peak) {
+    // The peak is the largest force until the first break (that step included): after it the
+    // specimen is severed, and what the grip or blade feels then (a severed piece pushed
+    // against the clamp) is no longer the specimen's strength.
+    const bool intact = !broken_before;
+    if (k % every == 0 || (intact && f > peak)) {
       r.curve.x.push_back(travel);
       r.curve.y.push_back(f);
     }
-    if (f > peak) {
+    if (intact && f > peak) {
       peak = f;
       peak_i = r.curve.x.size() - 1;
     }
-    if (st.bonds.broken_count > 0 && f < 0.2 * peak) break;
+    broken_before = st.bonds.broken_count > 0;
+    if (broken_before && (f < 0.2 * peak || travel > 1.5 * r.curve.x[peak_i])) break;
     if (travel > max_travel) break;
   }
   r.peak_force = peak;
