@@ -231,13 +231,14 @@ Specimen make_specimen(const Variety& v, const std::vector<int>& keep, Plant pla
 }
 }  // namespace
 
-Specimen internode_specimen(const Variety& v, int number) {
+Specimen internode_specimen(const Variety& v, int number, int segments) {
   Plant p = build_plant(v, mean_plant(v), {});
   std::vector<int> keep;
   for (std::size_t e = 0; e < p.element_organs.size(); ++e)
     if (p.element_organs[e].kind == OrganKind::kStalkSegment && p.element_organs[e].internode == number)
       keep.push_back(static_cast<int>(e));
   if (keep.empty()) throw std::invalid_argument(fmt::format("variety {} has no internode {}", v.name, number));
+  if (segments > 0 && static_cast<int>(keep.size()) > segments) keep.resize(static_cast<std::size_t>(segments));
   return make_specimen(v, keep, std::move(p));
 }
 
@@ -343,7 +344,11 @@ TensileMeasurement measure_joint(const Variety& v, JointLoad load, double speed,
 }
 
 TensileMeasurement measure_stalk_shear(const Variety& v, int internode, double speed, const LabSettings& s) {
-  Specimen sp = internode_specimen(v, internode);
+  // Two segments: the clamped one and the one the blade pushes. With the rest of the internode
+  // hanging free beyond, its undamped bonds (SPEC 1.3: bond damping off in verification) ring
+  // as the sheared segment turns, and the far bond can break first, at a peak that changes
+  // by 10-90 % when the speed is halved.
+  Specimen sp = internode_specimen(v, internode, 2);
   State& st = sp.state;
   const std::int32_t bottom = sp.placed.body[0], second = sp.placed.body.size() > 1 ? sp.placed.body[1] : -1;
   if (second < 0) throw std::invalid_argument("internode with a single segment cannot be sheared");
@@ -360,18 +365,43 @@ TensileMeasurement measure_stalk_shear(const Variety& v, int internode, double s
   const Vec3 pb = sphere_position(st, st.bonds.sphere_b[static_cast<std::size_t>(bond)]);
   const Vec3 joint = 0.5 * (pa + pb);
   const double d = internode_diameter(v, internode);
-  // Blade: a flat face across x, covering z in [joint + 0.1 D, joint + 0.8 D] (the sphere just
-  // above the joint, centre at joint + 0.45 D, and no other), 10 D wide, starting 0.02 D short
-  // of the stalk and moving along +x.
+  // The sheared segment's bonded sphere: the blade is centred on it.
+  const std::int64_t ida = st.bonds.sphere_a[static_cast<std::size_t>(bond)];
+  const bool a_is_second =
+      st.sphere_body[static_cast<std::size_t>(st.slot_of_id[static_cast<std::size_t>(ida)])] == second;
+  const Vec3 pushed = a_is_second ? pa : pb;
+  // Blade: a flat face across x, 0.7 D tall, centred on the sheared segment's bonded sphere
+  // (0.45 D above the joint where the spheres sit 0.9 D apart) so that it touches that sphere
+  // and no other, 10 D wide (y from -3 D to 7 D), starting 0.02 D short of the stalk and
+  // moving along +x.
   const Vec3 dir{1, 0, 0};
   const double gap = 0.02 * d;
   const int steel = material_index(sp.model, "steel");
-  TriangleMesh blade = rectangle("blade", {joint.x - 0.5 * d - gap, joint.y - 5.0 * d, joint.z + 0.1 * d},
+  // Its two triangles' shared diagonal is kept away from the contact point (y = 0, z = joint +
+  // 0.45 D) by placing the blade off centre in y: a sphere touching the mesh exactly on that
+  // edge may be pushed twice.
+  TriangleMesh blade = rectangle("blade", {pushed.x - 0.5 * d - gap, pushed.y - 3.0 * d, pushed.z - 0.35 * d},
                                  {0, 10.0 * d, 0}, {0, 0, 0.7 * d}, steel);
   blade.kinematics = ramped_translation(dir, speed, s.ramp_time);
   sp.model.meshes.push_back(blade);
-  sp.model.dt = time_step(sp.model, st, speed, s.time_step_fraction);
   const InternodeData& data = v.internodes[static_cast<std::size_t>(internode - 1)];
+  // Time step: also the blade contact's Hertz spring period at twice the expected peak (the
+  // estimate's impact-speed overlap, at a few mm/s, is far smaller than the blade's
+  // squeeze, and a step set by it lets the blade contact ring and read a wrong peak).
+  {
+    const Material& stalk = sp.model.materials[static_cast<std::size_t>(st.material[static_cast<std::size_t>(
+        st.slot_of_id[static_cast<std::size_t>(st.bonds.sphere_a[static_cast<std::size_t>(bond)])])])];
+    const Material& wall = sp.model.materials[static_cast<std::size_t>(steel)];
+    const double e_star = 1.0 / ((1 - stalk.poisson_ratio * stalk.poisson_ratio) / stalk.youngs_modulus +
+                                 (1 - wall.poisson_ratio * wall.poisson_ratio) / wall.youngs_modulus);
+    const double f = 2.0 * data.shear_strength * 0.25 * kPi * d * d;
+    const double r = 0.5 * d;
+    const double overlap = std::pow(3.0 * f / (4.0 * e_star * std::sqrt(r)), 2.0 / 3.0);
+    const double sn = 2.0 * e_star * std::sqrt(r * overlap);
+    const double m = st.bodies.mass[static_cast<std::size_t>(second)];
+    sp.model.dt = std::min(time_step(sp.model, st, speed, s.time_step_fraction),
+                           s.time_step_fraction * 2.0 * kPi * std::sqrt(m / sn));
+  }
   const double max_travel = gap + 20.0 * data.shear_strength / data.shear_stiffness + 0.05 * d;
   TensileMeasurement r = run_loading(
       sp.model, st, speed, max_travel, s, [&] { return -dot(st.mesh_load[0].force, dir); }, [](double) {});
@@ -381,6 +411,7 @@ TensileMeasurement measure_stalk_shear(const Variety& v, int internode, double s
   r.gauge_bonds = 1;
   r.stiffness = r.gauge_stiffness;
   r.broke = break_description(sp, st);
+  (void)joint;
   r.curve.test = "shear";
   r.curve.name = fmt::format("shear_{}_internode{}", v.name, internode);
   r.curve.title = fmt::format("{} internode {}: stalk shear test at {:.3g} mm/s", v.name, internode, 1e3 * speed);

@@ -145,8 +145,9 @@ struct Specimen {
   std::vector<int> bonds;      // plant bond index of each bond in the piece
   std::vector<int> elements;   // plant element index of each element in the piece
 };
-// Internode `number`'s stalk segments, bonded as in the plant.
-Specimen internode_specimen(const Variety& v, int number);
+// Internode `number`'s stalk segments, bonded as in the plant; with `segments` > 0, only its
+// lowest `segments` segments.
+Specimen internode_specimen(const Variety& v, int number, int segments = 0);
 // Spikelet `spikelet`'s grain `grain` with its connector and axis segment (elements in that
 // order: axis, connector, grain).
 Specimen joint_specimen(const Variety& v, int spikelet = 5, int grain = 1);
