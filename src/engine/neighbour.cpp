@@ -153,18 +153,25 @@ double default_skin(const State& state) {
   return 0.2 * rmax;  // 10 % of the diameter
 }
 
-bool neighbour_list_stale(const State& state) {
+double rebuild_displacement2(const State& state) {
   const NeighbourList& nl = state.neighbours;
   const std::size_t n = state.sphere_count();
-  if (nl.row_start.size() != n + 1 || nl.build_position.size() != n) return true;
-  if (state.mesh_build_pose.size() != state.mesh_pose.size()) return true;
+  if (nl.row_start.size() != n + 1 || nl.build_position.size() != n) return -1.0;
+  if (state.mesh_build_pose.size() != state.mesh_pose.size()) return -1.0;
   // Triangles were listed within radius + skin of each sphere: a contact is missed only once a
   // sphere's and a mesh's displacements together exceed the skin (any point of a moved triangle
   // lies within the largest vertex displacement of where it was). Pairs need each sphere within
   // half the skin, as both of them move.
   const double limit = std::min(0.5 * nl.skin, nl.skin - state.mesh_drift);
-  if (!(limit > 0.0)) return true;
-  const double limit2 = limit * limit;
+  if (!(limit > 0.0)) return -1.0;
+  return limit * limit;
+}
+
+bool neighbour_list_stale(const State& state) {
+  const NeighbourList& nl = state.neighbours;
+  const std::size_t n = state.sphere_count();
+  const double limit2 = rebuild_displacement2(state);
+  if (limit2 < 0.0) return true;
   const Vec3* x = state.position.data();
   const Vec3* x0 = nl.build_position.data();
   int stale = 0;

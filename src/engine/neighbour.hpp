@@ -14,6 +14,12 @@ namespace wheatdem {
 // none was built.
 bool neighbour_list_stale(const State& state);
 
+// The squared displacement since the last build (m^2) past which a sphere makes the list stale,
+// or a negative number when it is stale whatever the spheres did (never built, sphere count
+// changed, meshes moved a skin). neighbour_list_stale is "some sphere moved further than this";
+// the integrator uses it to check the spheres in the pass that moves them.
+double rebuild_displacement2(const State& state);
+
 // Rebuilds the sphere-pair list and the triangle candidates, re-ordering sphere storage.
 void build_neighbours(const Model& model, State& state);
 

@@ -27,6 +27,22 @@ struct DeferredPairForce {
   Vec3 torque_j;    // N m, about j's centre
 };
 
+// What the pair stage gathers of each sphere of a touching pair, in one cache line (the four
+// separate arrays cost up to four misses per partner); refreshed at the start of each pair stage.
+struct alignas(64) SphereMotion {
+  Vec3 velocity;    // m/s
+  double radius;    // m
+  Vec3 omega;       // rad/s
+  double inv_mass;  // 1/kg
+};
+
+// Where a sphere is and how big, side by side for the pair stage's selection, which reads them
+// for every partner in the list; refreshed at the start of each pair stage.
+struct alignas(32) SpherePlace {
+  Vec3 position;  // m
+  double radius;  // m
+};
+
 // Verlet list of sphere pairs (i < j by slot), in compressed rows, with its history slots.
 struct NeighbourList {
   std::vector<std::int32_t> row_start;  // (nsphere + 1): pairs of i are [row_start[i], row_start[i+1])
@@ -38,6 +54,8 @@ struct NeighbourList {
   std::vector<double> overlap_offset;
   std::vector<std::vector<DeferredPairForce>> deferred;  // per thread, scratch of pair_stage
   std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
+  std::vector<SphereMotion> motion;                      // (nsphere) scratch of pair_stage
+  std::vector<SpherePlace> place;                        // (nsphere) scratch of pair_stage
   std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
   double skin = 0.0;                    // m
   std::int64_t builds = 0;              // how many times the list was rebuilt

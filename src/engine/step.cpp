@@ -21,8 +21,9 @@ namespace {
 // pass gathers each pair's inputs into lane arrays, one vectorised loop applies the law to the
 // whole batch, and a scalar pass scatters forces and history back. Gathering once and running
 // the law lane-parallel is what makes the pair stage several times cheaper than calling the
-// law pair by pair (docs/performance.md).
-constexpr int kBatch = 128;
+// law pair by pair (docs/performance.md). 64 lanes keep the batch (about 250 bytes a lane)
+// inside a 32 KiB L1 data cache beside what the fill gathers; 128 lanes (46 KiB) did not fit.
+constexpr int kBatch = 64;
 
 struct alignas(64) PairBatch {
   std::int32_t pair[kBatch], i[kBatch], j[kBatch];
@@ -30,7 +31,8 @@ struct alignas(64) PairBatch {
   double ri[kBatch], rj[kBatch];               // m
   double vx[kBatch], vy[kBatch], vz[kBatch];   // v_i - v_j, m/s
   double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];  // rad/s
-  double inv_mi[kBatch], inv_mj[kBatch];       // 1/kg
+  double inv_m_sum[kBatch];                    // 1/m_i + 1/m_j, 1/kg
+  // Pair coefficients, filled only when the model has more than one material pair.
   double e_star[kBatch], g_star[kBatch], beta[kBatch], mu[kBatch], mu_r[kBatch];
   double sx[kBatch], sy[kBatch], sz[kBatch];   // shear spring in, then out, m
   double mx[kBatch], my[kBatch], mz[kBatch];   // rolling torque in, then out, N m
@@ -39,8 +41,10 @@ struct alignas(64) PairBatch {
   double overlap_ratio[kBatch];
 };
 
-template <RollingModel kRolling>
-void contact_batch(PairBatch& b, int count, double fn_floor, double dt) {
+// kOnePair: the model has one material pair, whose coefficients `one` are then scalars of the
+// loop instead of five lanes gathered per pair.
+template <RollingModel kRolling, bool kOnePair>
+void contact_batch(PairBatch& b, int count, const PairCoefficients one, double fn_floor, double dt) {
 #pragma GCC ivdep
   for (int l = 0; l < count; ++l) {
     const Vec3 d{b.dx[l], b.dy[l], b.dz[l]};
@@ -57,13 +61,15 @@ void contact_batch(PairBatch& b, int count, double fn_floor, double dt) {
     // Contact points: c_i - arm_i n and c_j + arm_j n.
     kin.v_rel = Vec3{b.vx[l], b.vy[l], b.vz[l]} - cross(kin.arm_i * kin.omega_i + kin.arm_j * kin.omega_j, kin.normal);
     kin.r_eff = b.ri[l] * b.rj[l] / rsum;
-    kin.m_eff = 1.0 / (b.inv_mi[l] + b.inv_mj[l]);
-    PairCoefficients c;
-    c.e_star = b.e_star[l];
-    c.g_star = b.g_star[l];
-    c.beta = b.beta[l];
-    c.friction = b.mu[l];
-    c.rolling_friction = b.mu_r[l];
+    kin.m_eff = 1.0 / b.inv_m_sum[l];
+    PairCoefficients c = one;
+    if constexpr (!kOnePair) {
+      c.e_star = b.e_star[l];
+      c.g_star = b.g_star[l];
+      c.beta = b.beta[l];
+      c.friction = b.mu[l];
+      c.rolling_friction = b.mu_r[l];
+    }
     ContactHistory h0;
     h0.shear = {b.sx[l], b.sy[l], b.sz[l]};
     h0.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
@@ -89,12 +95,112 @@ void contact_batch(PairBatch& b, int count, double fn_floor, double dt) {
   }
 }
 
+// What a batch flush reads and writes besides the batch itself.
+struct PairContext {
+  const SphereMotion* motion;
+  const double* offset;  // per pair, m (kOffsets only)
+  const std::int32_t* material;
+  const PairCoefficients* pairs;
+  int nmat;
+  PairCoefficients one;  // the only pair's coefficients (kOnePair only)
+  ContactHistory* hist;
+  Vec3* force;
+  Vec3* torque;
+  double fn_floor, dt;
+};
+
+// Second half of a batch: the lanes so far hold only pair, i, j and x_i - x_j; fills in the
+// rest, runs the law over the batch, scatters forces and history back (j beyond `hi` into
+// `deferred`). Returns the largest overlap ratio of the batch. Kept out of line so that the
+// selection loop around it keeps its lane count and pointers in registers.
+template <RollingModel kRolling, bool kOffsets, bool kOnePair>
+[[gnu::noinline]] double flush_batch(const PairContext& c, PairBatch& b, int nb, std::int64_t hi,
+                                     std::vector<DeferredPairForce>& deferred) {
+  const SphereMotion* mo = c.motion;
+  ContactHistory* hist = c.hist;
+  for (int l = 0; l < nb; ++l) {
+    const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
+    const SphereMotion& a = mo[i];
+    const SphereMotion& o = mo[j];
+    if constexpr (kOffsets) {
+      const double off = c.offset[k];
+      b.ri[l] = a.radius - 0.5 * off;
+      b.rj[l] = o.radius - 0.5 * off;
+    } else {
+      b.ri[l] = a.radius;
+      b.rj[l] = o.radius;
+    }
+    b.vx[l] = a.velocity.x - o.velocity.x;
+    b.vy[l] = a.velocity.y - o.velocity.y;
+    b.vz[l] = a.velocity.z - o.velocity.z;
+    b.wix[l] = a.omega.x;
+    b.wiy[l] = a.omega.y;
+    b.wiz[l] = a.omega.z;
+    b.wjx[l] = o.omega.x;
+    b.wjy[l] = o.omega.y;
+    b.wjz[l] = o.omega.z;
+    b.inv_m_sum[l] = a.inv_mass + o.inv_mass;
+    if constexpr (!kOnePair) {
+      const PairCoefficients& p = c.pairs[static_cast<std::ptrdiff_t>(c.material[i]) * c.nmat + c.material[j]];
+      b.e_star[l] = p.e_star;
+      b.g_star[l] = p.g_star;
+      b.beta[l] = p.beta;
+      b.mu[l] = p.friction;
+      b.mu_r[l] = p.rolling_friction;
+    }
+    const ContactHistory& h = hist[k];
+    b.sx[l] = h.shear.x;
+    b.sy[l] = h.shear.y;
+    b.sz[l] = h.shear.z;
+    b.mx[l] = h.roll_torque.x;
+    b.my[l] = h.roll_torque.y;
+    b.mz[l] = h.roll_torque.z;
+  }
+  contact_batch<kRolling, kOnePair>(b, nb, c.one, c.fn_floor, c.dt);
+  Vec3* force = c.force;
+  Vec3* torque = c.torque;
+  double max_ratio = 0.0;
+  // Sphere i's force and torque are summed in registers along its row (nothing else writes
+  // them meanwhile: every other pair of the row adds to a j > i), in the order the pairs come:
+  // the same sums as adding into memory pair by pair, without a store-to-load round trip per pair.
+  std::int32_t cur = b.i[0];
+  Vec3 fi = force[cur], ti = torque[cur];
+  for (int l = 0; l < nb; ++l) {
+    const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
+    hist[k].shear = {b.sx[l], b.sy[l], b.sz[l]};
+    hist[k].roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+    const Vec3 f{b.fx[l], b.fy[l], b.fz[l]};
+    const Vec3 tj{b.tjx[l], b.tjy[l], b.tjz[l]};
+    if (i != cur) {
+      force[cur] = fi;
+      torque[cur] = ti;
+      cur = i;
+      fi = force[i];
+      ti = torque[i];
+    }
+    fi += f;
+    ti += Vec3{b.tix[l], b.tiy[l], b.tiz[l]};
+    if (j < hi) {
+      force[j] -= f;
+      torque[j] += tj;
+    } else {
+      deferred.push_back({j, f, tj});
+    }
+    max_ratio = std::max(max_ratio, b.overlap_ratio[l]);
+  }
+  force[cur] = fi;
+  torque[cur] = ti;
+  return max_ratio;
+}
+
 // Sphere-sphere contacts, Newton's third law applied at once. Thread t owns the sphere slots
 // [lo_t, hi_t) and is the only one to write their force and torque; since the list holds each
 // pair once with j > i, a pair whose j falls beyond hi_t is queued and applied after the
 // parallel loop, in thread order. The result is bit-identical run to run for a given thread
 // count (and with one thread nothing is queued). Gravity seeds the force.
-template <RollingModel kRolling>
+//
+// kOffsets: some pair has a born overlap (bond.hpp); without, the selection loads no offsets.
+template <RollingModel kRolling, bool kOffsets, bool kOnePair>
 void pair_stage_t(const Model& model, State& s) {
   NeighbourList& nl = s.neighbours;
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
@@ -104,19 +210,29 @@ void pair_stage_t(const Model& model, State& s) {
   const double* r = s.radius.data();
   const double* m = s.mass.data();
   const double* inv_m = s.inv_mass.data();
-  const std::int32_t* mat = s.material.data();
   const std::int32_t* row = nl.row_start.data();
   const std::int32_t* partner = nl.partner.data();
-  const double* offset = nl.overlap_offset.empty() ? nullptr : nl.overlap_offset.data();  // bond.hpp
+  const double* offset = nl.overlap_offset.data();  // bond.hpp; read only if kOffsets
   ContactHistory* hist = nl.history.data();
   std::uint8_t* touching = nl.touching.data();
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   const Vec3 g = model.gravity;
-  const double dt = model.dt;
-  const double fn_floor = normal_force_floor(model.contact);
-  const int nmat = model.material_count();
-  const PairCoefficients* pairs = model.pairs.data();
+  if (nl.motion.size() != static_cast<std::size_t>(n)) nl.motion.resize(static_cast<std::size_t>(n));
+  SphereMotion* motion = nl.motion.data();
+  if (nl.place.size() != static_cast<std::size_t>(n)) nl.place.resize(static_cast<std::size_t>(n));
+  SpherePlace* place = nl.place.data();
+  const PairContext context{motion,
+                            offset,
+                            s.material.data(),
+                            model.pairs.data(),
+                            model.material_count(),
+                            model.pairs.empty() ? PairCoefficients{} : model.pairs[0],
+                            hist,
+                            force,
+                            torque,
+                            normal_force_floor(model.contact),
+                            model.dt};
   const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
   if (static_cast<int>(nl.deferred.size()) < team) nl.deferred.resize(static_cast<std::size_t>(team));
   if (static_cast<int>(nl.batch_storage.size()) < team * static_cast<int>(sizeof(PairBatch) + 64))
@@ -131,77 +247,31 @@ void pair_stage_t(const Model& model, State& s) {
     deferred.clear();
     unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);
     PairBatch& b = *reinterpret_cast<PairBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
-    int nb = 0;
-    // Second half of a batch: the lanes so far hold only pair, i, j and x_i - x_j; fill in the
-    // rest, run the law over the batch, scatter forces and history back.
-    auto flush = [&] {
-      for (int l = 0; l < nb; ++l) {
-        const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
-        const double off = offset != nullptr ? offset[k] : 0.0;
-        b.ri[l] = r[i] - 0.5 * off;
-        b.rj[l] = r[j] - 0.5 * off;
-        const Vec3 dv = v[i] - v[j];
-        b.vx[l] = dv.x;
-        b.vy[l] = dv.y;
-        b.vz[l] = dv.z;
-        b.wix[l] = w[i].x;
-        b.wiy[l] = w[i].y;
-        b.wiz[l] = w[i].z;
-        b.wjx[l] = w[j].x;
-        b.wjy[l] = w[j].y;
-        b.wjz[l] = w[j].z;
-        b.inv_mi[l] = inv_m[i];
-        b.inv_mj[l] = inv_m[j];
-        const PairCoefficients& c = pairs[static_cast<std::ptrdiff_t>(mat[i]) * nmat + mat[j]];
-        b.e_star[l] = c.e_star;
-        b.g_star[l] = c.g_star;
-        b.beta[l] = c.beta;
-        b.mu[l] = c.friction;
-        b.mu_r[l] = c.rolling_friction;
-        b.sx[l] = hist[k].shear.x;
-        b.sy[l] = hist[k].shear.y;
-        b.sz[l] = hist[k].shear.z;
-        b.mx[l] = hist[k].roll_torque.x;
-        b.my[l] = hist[k].roll_torque.y;
-        b.mz[l] = hist[k].roll_torque.z;
-      }
-      contact_batch<kRolling>(b, nb, fn_floor, dt);
-      for (int l = 0; l < nb; ++l) {
-        const std::int32_t i = b.i[l], j = b.j[l], k = b.pair[l];
-        hist[k].shear = {b.sx[l], b.sy[l], b.sz[l]};
-        hist[k].roll_torque = {b.mx[l], b.my[l], b.mz[l]};
-        const Vec3 f{b.fx[l], b.fy[l], b.fz[l]};
-        const Vec3 tj{b.tjx[l], b.tjy[l], b.tjz[l]};
-        force[i] += f;
-        torque[i] += Vec3{b.tix[l], b.tiy[l], b.tiz[l]};
-        if (j < hi) {
-          force[j] -= f;
-          torque[j] += tj;
-        } else {
-          deferred.push_back({j, f, tj});
-        }
-        max_ratio = std::max(max_ratio, b.overlap_ratio[l]);
-      }
-      nb = 0;
-    };
     for (std::int64_t i = lo; i < hi; ++i) {
       force[i] = m[i] * g;
       torque[i] = Vec3{};
+      motion[i] = SphereMotion{v[i], r[i], w[i], inv_m[i]};
+      place[i] = SpherePlace{x[i], r[i]};
     }
+    // The selection and the fill read the other threads' records.
+#pragma omp barrier
+    int nb = 0;
     // First half: select the touching pairs without a data-dependent branch (about a third of
-    // the list touches, in no predictable pattern: a branch here mispredicted on every few
-    // pairs and cost more than the contact law). Each candidate is written to the next lane and
-    // the lane count advances only if it touches.
+    // the list does not touch, in no predictable pattern: a branch here mispredicted on every
+    // few pairs and cost more than the contact law). Each candidate is written to the next
+    // lane and the lane count advances only if it touches.
     for (std::int64_t i = lo; i < hi; ++i) {
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
+      const Vec3 xi = place[i].position;
+      const double ri = place[i].radius;
+      // (The row's end is read once: the lane stores might alias it as far as the compiler knows.)
+      for (std::int32_t k = row[i], end = row[i + 1]; k < end; ++k) {
         const std::int32_t j = partner[k];
-        const Vec3 d = xi - x[j];
+        const SpherePlace pj = place[j];
+        const Vec3 d = xi - pj.position;
         // A broken bond's born overlap (m) is the zero of its contact: shrinking both radii
         // by half of it leaves the arms unchanged and moves the zero (bond.hpp).
-        const double off = offset != nullptr ? offset[k] : 0.0;
-        const double rsum = ri + r[j] - off;
+        double rsum = ri + pj.radius;
+        if constexpr (kOffsets) rsum -= offset[k];
         const bool now = norm2(d) < rsum * rsum;
         if (touching[k] && !now) hist[k] = ContactHistory{};  // a contact ended: rare
         touching[k] = now;
@@ -212,10 +282,13 @@ void pair_stage_t(const Model& model, State& s) {
         b.dy[nb] = d.y;
         b.dz[nb] = d.z;
         nb += now;
-        if (nb == kBatch) flush();
+        if (nb == kBatch) {
+          max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
+          nb = 0;
+        }
       }
     }
-    if (nb > 0) flush();
+    if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
   }
   for (int t = 0; t < team; ++t)
     for (const DeferredPairForce& d : nl.deferred[static_cast<std::size_t>(t)]) {
@@ -225,11 +298,20 @@ void pair_stage_t(const Model& model, State& s) {
   s.status.max_overlap_ratio = std::max(s.status.max_overlap_ratio, max_ratio);
 }
 
+template <RollingModel kRolling>
+void pair_stage_r(const Model& model, State& s) {
+  const bool offsets = !s.neighbours.overlap_offset.empty();
+  const bool one_pair = model.pairs.size() == 1;
+  if (offsets)
+    return one_pair ? pair_stage_t<kRolling, true, true>(model, s) : pair_stage_t<kRolling, true, false>(model, s);
+  return one_pair ? pair_stage_t<kRolling, false, true>(model, s) : pair_stage_t<kRolling, false, false>(model, s);
+}
+
 void pair_stage(const Model& model, State& s) {
   switch (model.contact.rolling) {
-    case RollingModel::kConstantTorque: return pair_stage_t<RollingModel::kConstantTorque>(model, s);
-    case RollingModel::kEpsd2: return pair_stage_t<RollingModel::kEpsd2>(model, s);
-    case RollingModel::kNone: return pair_stage_t<RollingModel::kNone>(model, s);
+    case RollingModel::kConstantTorque: return pair_stage_r<RollingModel::kConstantTorque>(model, s);
+    case RollingModel::kEpsd2: return pair_stage_r<RollingModel::kEpsd2>(model, s);
+    case RollingModel::kNone: return pair_stage_r<RollingModel::kNone>(model, s);
   }
 }
 
@@ -476,19 +558,28 @@ void kick(const Model& model, State& s) {
   }
 }
 
-void kick_drift(const Model& model, State& s) {
+// Returns whether some sphere is now further than sqrt(limit2) from where it was at the last
+// list build (limit2 from rebuild_displacement2; negative: not checked here, returns false).
+// Checking in this pass saves the neighbour check its own pass over the positions.
+bool kick_drift(const Model& model, State& s, double limit2) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double h = 0.5 * model.dt, dt = model.dt;
+  const bool check = limit2 >= 0.0;
+  const Vec3* x0 = s.neighbours.build_position.data();
   std::int64_t bad = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bad) if (n > kParallelMinSpheres)
+  int moved = 0;
+#pragma omp parallel for schedule(static) reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
   for (std::int64_t i = 0; i < n; ++i) {
     s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
     s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
     s.position[i] += dt * s.velocity[i];
     const Vec3& p = s.position[i];
     if (!std::isfinite(p.x + p.y + p.z)) ++bad;
+    // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
+    if (check && norm2(p - x0[i]) > limit2) moved = 1;
   }
   s.status.nan_spheres = bad;
+  return moved != 0;
 }
 
 }  // namespace
@@ -589,11 +680,15 @@ void compute_forces(const Model& model, State& s) {
 // that the lone-sphere loops stay free of branches.
 void step(const Model& model, State& s) {
   if (!s.forces_ready) compute_forces(model, s);
-  kick_drift(model, s);
-  if (s.bodies.count() > 0) body_kick_drift(model.dt, s);
-  // The meshes where they are at the end of this step, where the spheres now are.
+  // The meshes where they are at the end of this step, where the spheres are about to be (the
+  // poses depend on time alone; placed first so that the rebuild limit knows the meshes' drift).
   if (!model.meshes.empty()) update_mesh_poses(model, s, s.time + model.dt);
-  if (neighbour_list_stale(s)) build_neighbours(model, s);
+  // Body spheres are placed after the drift, so with bodies the list is checked apart.
+  const bool bodies = s.bodies.count() > 0;
+  const double limit2 = bodies ? -1.0 : rebuild_displacement2(s);
+  const bool moved = kick_drift(model, s, limit2);
+  if (bodies) body_kick_drift(model.dt, s);
+  if (bodies ? neighbour_list_stale(s) : (moved || limit2 < 0.0)) build_neighbours(model, s);
   force_stages(model, s);
   kick(model, s);
   if (s.bodies.count() > 0) body_kick(model.dt, s);
