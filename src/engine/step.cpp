@@ -420,6 +420,181 @@ struct WallSweep {
   }
 };
 
+// Plane contacts of a model without meshes, batched through the vectorised law as the sphere
+// pairs are (the per-sphere sweep below, with its double-push filter and candidate lists, is
+// for meshes; for planes alone it cost about as much as all the sphere pairs' fill). A sphere's
+// contacts never straddle two batches, so its old slots are read before any are rewritten,
+// and its force is summed over its planes in plane order and then added, as the sweep does.
+constexpr int kPlaneBatch = 64;
+
+struct alignas(64) PlaneBatch {
+  std::int32_t sphere[kPlaneBatch], plane[kPlaneBatch], slot[kPlaneBatch];
+  double nx[kPlaneBatch], ny[kPlaneBatch], nz[kPlaneBatch];  // plane normal, unit
+  double dist[kPlaneBatch];                                 // centre to plane, m
+  double r[kPlaneBatch], m[kPlaneBatch];                    // m, kg
+  double vx[kPlaneBatch], vy[kPlaneBatch], vz[kPlaneBatch];  // m/s
+  double wx[kPlaneBatch], wy[kPlaneBatch], wz[kPlaneBatch];  // rad/s
+  double e_star[kPlaneBatch], g_star[kPlaneBatch], beta[kPlaneBatch], mu[kPlaneBatch], mu_r[kPlaneBatch];
+  double sx[kPlaneBatch], sy[kPlaneBatch], sz[kPlaneBatch];  // shear spring in, then out, m
+  double mx[kPlaneBatch], my[kPlaneBatch], mz[kPlaneBatch];  // rolling torque in, then out, N m
+  double fx[kPlaneBatch], fy[kPlaneBatch], fz[kPlaneBatch];  // N
+  double tx[kPlaneBatch], ty[kPlaneBatch], tz[kPlaneBatch];  // N m about the centre
+};
+
+template <RollingModel kRolling>
+void plane_batch(PlaneBatch& b, int count, double fn_floor, double dt) {
+#pragma GCC ivdep
+  for (int l = 0; l < count; ++l) {
+    ContactKinematics kin;
+    kin.normal = {b.nx[l], b.ny[l], b.nz[l]};
+    kin.overlap = b.r[l] - b.dist[l];
+    kin.arm_i = b.dist[l];
+    kin.arm_j = 0.0;
+    kin.omega_i = {b.wx[l], b.wy[l], b.wz[l]};
+    kin.omega_j = Vec3{};
+    kin.omega_rel = kin.omega_i;
+    kin.v_rel = Vec3{b.vx[l], b.vy[l], b.vz[l]} - cross(kin.arm_i * kin.omega_i, kin.normal);
+    kin.r_eff = b.r[l];
+    kin.m_eff = b.m[l];
+    PairCoefficients c;
+    c.e_star = b.e_star[l];
+    c.g_star = b.g_star[l];
+    c.beta = b.beta[l];
+    c.friction = b.mu[l];
+    c.rolling_friction = b.mu_r[l];
+    ContactHistory h0;
+    h0.shear = {b.sx[l], b.sy[l], b.sz[l]};
+    h0.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+    const ContactUpdate u = hertz_mindlin_t<kRolling>(kin, c, h0, dt, fn_floor);
+    b.sx[l] = u.history.shear.x;
+    b.sy[l] = u.history.shear.y;
+    b.sz[l] = u.history.shear.z;
+    b.mx[l] = u.history.roll_torque.x;
+    b.my[l] = u.history.roll_torque.y;
+    b.mz[l] = u.history.roll_torque.z;
+    b.fx[l] = u.forces.force_on_i.x;
+    b.fy[l] = u.forces.force_on_i.y;
+    b.fz[l] = u.forces.force_on_i.z;
+    b.tx[l] = u.forces.torque_i.x;
+    b.ty[l] = u.forces.torque_i.y;
+    b.tz[l] = u.forces.torque_i.z;
+  }
+}
+
+template <RollingModel kRolling>
+void plane_stage_t(const Model& model, State& s) {
+  const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
+  const int nplane = static_cast<int>(model.planes.size());
+  const Plane* planes = model.planes.data();
+  const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
+  const std::int32_t* active = s.wall_active.data();
+  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  NeighbourList& nl = s.neighbours;  // its batch storage is free once the pair stage is done
+  if (nl.batch_storage.size() < static_cast<std::size_t>(team) * (sizeof(PlaneBatch) + 64))
+    nl.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(PlaneBatch) + 64));
+  const std::size_t stride = nl.batch_storage.size() / static_cast<std::size_t>(team);
+  const double fn_floor = normal_force_floor(model.contact), dt = model.dt;
+  const Vec3* x = s.position.data();
+  const Vec3* v = s.velocity.data();
+  const Vec3* w = s.omega.data();
+  const double* r = s.radius.data();
+  const double* mass = s.mass.data();
+  const std::int32_t* mat = s.material.data();
+  WallContact* slots = s.wall_contacts.data();
+  std::uint8_t* held = s.wall_count.data();
+  Vec3* force = s.force.data();
+  Vec3* torque = s.torque.data();
+  std::int64_t overflow = 0;
+  if (!s.mesh_load.empty()) s.mesh_load.clear();
+#pragma omp parallel num_threads(team) reduction(+ : overflow)
+  {
+    unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(omp_get_thread_num()) * stride;
+    PlaneBatch& b = *reinterpret_cast<PlaneBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    int nb = 0;
+    auto flush = [&] {
+      plane_batch<kRolling>(b, nb, fn_floor, dt);
+      for (int l = 0; l < nb;) {
+        const std::int32_t i = b.sphere[l];
+        Vec3 f{}, t{};
+        for (; l < nb && b.sphere[l] == i; ++l) {
+          WallContact& wc = slots[static_cast<std::size_t>(i) * kMaxWallContacts + static_cast<std::size_t>(b.slot[l])];
+          wc.wall = b.plane[l];
+          wc.triangle = -1;
+          wc.normal = {b.nx[l], b.ny[l], b.nz[l]};
+          wc.history.shear = {b.sx[l], b.sy[l], b.sz[l]};
+          wc.history.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+          f += Vec3{b.fx[l], b.fy[l], b.fz[l]};
+          t += Vec3{b.tx[l], b.ty[l], b.tz[l]};
+        }
+        force[i] += f;
+        torque[i] += t;
+      }
+      nb = 0;
+    };
+#pragma omp for schedule(static)
+    for (std::int64_t a = 0; a < nactive; ++a) {
+      if (nb + kMaxWallContacts > kPlaneBatch) flush();
+      const std::int32_t i = active[a];
+      const Vec3 xi = x[i];
+      const double ri = r[i];
+      const WallContact* old = slots + static_cast<std::size_t>(i) * kMaxWallContacts;
+      const int old_count = held[i];
+      int fresh = 0;
+      for (int p = 0; p < nplane; ++p) {
+        const Plane& pl = planes[p];
+        const double d = dot(xi - pl.point, pl.normal);
+        // One-sided: a sphere more than a radius behind the plane is not its business.
+        if (d >= ri || d <= -ri) continue;
+        if (fresh == kMaxWallContacts) {
+          ++overflow;
+          continue;
+        }
+        // History: the slot this plane held last step (a plane's normal never turns, so the
+        // sweep's second, turned-normal match cannot apply).
+        int match = -1;
+        for (int o = 0; o < old_count; ++o)
+          if (old[o].wall == p && old[o].triangle == -1) {
+            match = o;
+            break;
+          }
+        const ContactHistory h = match >= 0 ? old[match].history : ContactHistory{};
+        const PairCoefficients& c = model.pair(mat[i], pl.material);
+        b.sphere[nb] = i;
+        b.plane[nb] = p;
+        b.slot[nb] = fresh;
+        b.nx[nb] = pl.normal.x;
+        b.ny[nb] = pl.normal.y;
+        b.nz[nb] = pl.normal.z;
+        b.dist[nb] = d;
+        b.r[nb] = ri;
+        b.m[nb] = mass[i];
+        b.vx[nb] = v[i].x;
+        b.vy[nb] = v[i].y;
+        b.vz[nb] = v[i].z;
+        b.wx[nb] = w[i].x;
+        b.wy[nb] = w[i].y;
+        b.wz[nb] = w[i].z;
+        b.e_star[nb] = c.e_star;
+        b.g_star[nb] = c.g_star;
+        b.beta[nb] = c.beta;
+        b.mu[nb] = c.friction;
+        b.mu_r[nb] = c.rolling_friction;
+        b.sx[nb] = h.shear.x;
+        b.sy[nb] = h.shear.y;
+        b.sz[nb] = h.shear.z;
+        b.mx[nb] = h.roll_torque.x;
+        b.my[nb] = h.roll_torque.y;
+        b.mz[nb] = h.roll_torque.z;
+        ++nb;
+        ++fresh;
+      }
+      held[i] = static_cast<std::uint8_t>(fresh);
+    }
+    if (nb > 0) flush();
+  }
+  s.status.wall_slots_overflow += overflow;
+}
+
 // Plane and mesh contacts, per sphere (each thread writes only its own spheres).
 //
 // Moving meshes are queried in their rest frame: the sphere centre is taken into it
@@ -443,6 +618,13 @@ void wall_stage(const Model& model, State& s) {
   const std::size_t nmesh = model.meshes.size();
   const bool have_walls = nplane > 0 || nmesh > 0;
   if (!have_walls) return;
+  if (nmesh == 0) {
+    switch (options.rolling) {
+      case RollingModel::kConstantTorque: return plane_stage_t<RollingModel::kConstantTorque>(model, s);
+      case RollingModel::kEpsd2: return plane_stage_t<RollingModel::kEpsd2>(model, s);
+      case RollingModel::kNone: return plane_stage_t<RollingModel::kNone>(model, s);
+    }
+  }
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
