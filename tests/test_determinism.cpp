@@ -58,3 +58,26 @@ TEST(Determinism, SameScenarioTwiceIsBitIdentical) {
   const std::uint64_t b = run_once(2000);
   EXPECT_EQ(a, b);
 }
+
+// run_steps folds each step's closing half-kick into the next step's kick-drift pass when
+// there are no bodies; that must be the very arithmetic of calling step() one at a time (the
+// run driver steps one at a time, the benchmarks call run_steps), bit for bit. The problem is
+// the one above without its mesh, so that the plane contacts take their batched path too.
+TEST(Determinism, RunStepsIsStepAtATime) {
+  auto make = [](Model& m, State& s, bool mesh) {
+    build(m, s);
+    if (!mesh) m.meshes.clear();
+  };
+  for (const bool mesh : {true, false}) {
+    Model m1, m2;
+    State a, b;
+    make(m1, a, mesh);
+    make(m2, b, mesh);
+    run_steps(m1, a, 700);
+    for (int k = 0; k < 700; ++k) step(m2, b);
+    EXPECT_GT(a.neighbours.builds, 2);
+    EXPECT_GT(sphere_contact_count(a), 1000);
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_EQ(state_hash(a), state_hash(b)) << (mesh ? "with the mesh" : "planes only");
+  }
+}

@@ -743,6 +743,9 @@ void kick(const Model& model, State& s) {
 // Returns whether some sphere is now further than sqrt(limit2) from where it was at the last
 // list build (limit2 from rebuild_displacement2; negative: not checked here, returns false).
 // Checking in this pass saves the neighbour check its own pass over the positions.
+// kClosing: first the closing half-kick of the previous step, with the same forces (run_steps
+// between steps of lone spheres): the same operations as kick then kick_drift, one pass.
+template <bool kClosing>
 bool kick_drift(const Model& model, State& s, double limit2) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double h = 0.5 * model.dt, dt = model.dt;
@@ -752,6 +755,10 @@ bool kick_drift(const Model& model, State& s, double limit2) {
   int moved = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
   for (std::int64_t i = 0; i < n; ++i) {
+    if constexpr (kClosing) {
+      s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
+      s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+    }
     s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
     s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
     s.position[i] += dt * s.velocity[i];
@@ -860,17 +867,28 @@ void compute_forces(const Model& model, State& s) {
 // Lone spheres go through kick_drift and kick alone; the spheres of rigid bodies are kicked
 // there too (harmlessly: one multiply-add) and then overwritten from their body's pose, so
 // that the lone-sphere loops stay free of branches.
-void step(const Model& model, State& s) {
-  if (!s.forces_ready) compute_forces(model, s);
-  // The meshes where they are at the end of this step, where the spheres are about to be (the
-  // poses depend on time alone; placed first so that the rebuild limit knows the meshes' drift).
+namespace {
+
+// The opening half of a step: the meshes where they are at the end of the step, where the
+// spheres are about to be (the poses depend on time alone; placed first so that the rebuild
+// limit knows the meshes' drift), the half-kick and drift (after the previous step's closing
+// half-kick when `closing`, lone spheres only), and the list rebuilt if a sphere moved too far.
+template <bool kClosing>
+void open_step(const Model& model, State& s) {
   if (!model.meshes.empty()) update_mesh_poses(model, s, s.time + model.dt);
   // Body spheres are placed after the drift, so with bodies the list is checked apart.
   const bool bodies = s.bodies.count() > 0;
   const double limit2 = bodies ? -1.0 : rebuild_displacement2(s);
-  const bool moved = kick_drift(model, s, limit2);
+  const bool moved = kick_drift<kClosing>(model, s, limit2);
   if (bodies) body_kick_drift(model.dt, s);
   if (bodies ? neighbour_list_stale(s) : (moved || limit2 < 0.0)) build_neighbours(model, s);
+}
+
+}  // namespace
+
+void step(const Model& model, State& s) {
+  if (!s.forces_ready) compute_forces(model, s);
+  open_step<false>(model, s);
   force_stages(model, s);
   kick(model, s);
   if (s.bodies.count() > 0) body_kick(model.dt, s);
@@ -878,8 +896,26 @@ void step(const Model& model, State& s) {
   ++s.step;
 }
 
+// Without bodies, the closing half-kick of each step but the last goes into the next step's
+// kick-drift pass: the same arithmetic as calling step() `steps` times, one pass fewer a step.
 void run_steps(const Model& model, State& state, std::int64_t steps) {
-  for (std::int64_t k = 0; k < steps; ++k) step(model, state);
+  if (steps <= 0) return;
+  if (state.bodies.count() > 0) {
+    for (std::int64_t k = 0; k < steps; ++k) step(model, state);
+    return;
+  }
+  if (!state.forces_ready) compute_forces(model, state);
+  open_step<false>(model, state);
+  for (std::int64_t k = 1;; ++k) {
+    force_stages(model, state);
+    if (k == steps) break;
+    state.time += model.dt;
+    ++state.step;
+    open_step<true>(model, state);
+  }
+  kick(model, state);
+  state.time += model.dt;
+  ++state.step;
 }
 
 // Body spheres carry their body's mass (for the contact law): the energies count each body
