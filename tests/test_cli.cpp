@@ -13,34 +13,17 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "cli_util.hpp"
+
+using wheatdem::testing_support::CliRun;
+using wheatdem::testing_support::slurp;
+using wheatdem::testing_support::spit;
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-CliRun wheatdem(const std::string& args, const fs::path& cwd) {
-  const std::string cmd = "cd '" + cwd.string() + "' && '" WHEATDEM_BINARY "' " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void spit(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+CliRun run_cli(const std::string& args, const fs::path& cwd) { return wheatdem::testing_support::run_wheatdem(args, cwd); }
 
 // Reads a number that follows "key": in a JSON text (enough for the flat keys we check).
 double json_number(const std::string& json, const std::string& key) {
@@ -93,7 +76,7 @@ positions = [[0.0, 0.0, 0.0025], [0.01, 0.0, 0.0025]]
 
 TEST_F(Cli, RunWritesResults) {
   spit(dir / "tiny.toml", kValid);
-  const CliRun r = wheatdem("run tiny.toml --out res --quiet", dir);
+  const CliRun r = run_cli("run tiny.toml --out res --quiet", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string summary = slurp(dir / "res" / "summary.json");
   EXPECT_EQ(json_number(summary, "spheres"), 2);
@@ -109,7 +92,7 @@ TEST_F(Cli, RunWritesResults) {
 
 TEST_F(Cli, OverrideChangesTheRun) {
   spit(dir / "tiny.toml", kValid);
-  const CliRun r = wheatdem("run tiny.toml --out res --quiet --set simulation.duration=0.01", dir);
+  const CliRun r = run_cli("run tiny.toml --out res --quiet --set simulation.duration=0.01", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NEAR(json_number(slurp(dir / "res" / "summary.json"), "simulated_time_s"), 0.01, 1e-5);
 }
@@ -117,7 +100,7 @@ TEST_F(Cli, OverrideChangesTheRun) {
 // Each bad input: exit 2, a message with file:line and the key, and the earlier results intact.
 TEST_F(Cli, BadInputLeavesEarlierResultsUntouched) {
   spit(dir / "tiny.toml", kValid);
-  ASSERT_EQ(wheatdem("run tiny.toml --out res --quiet", dir).exit_code, 0);
+  ASSERT_EQ(run_cli("run tiny.toml --out res --quiet", dir).exit_code, 0);
   const std::string before = slurp(dir / "res" / "summary.json");
   const auto before_time = fs::last_write_time(dir / "res" / "summary.json");
 
@@ -145,7 +128,7 @@ TEST_F(Cli, BadInputLeavesEarlierResultsUntouched) {
   };
   for (const Case& c : cases) {
     spit(dir / "bad.toml", c.text);
-    const CliRun r = wheatdem("run bad.toml --out res --quiet", dir);
+    const CliRun r = run_cli("run bad.toml --out res --quiet", dir);
     EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << ": " << r.output;
     EXPECT_NE(r.output.find("bad.toml:"), std::string::npos) << c.what << " names file and line: " << r.output;
@@ -153,10 +136,10 @@ TEST_F(Cli, BadInputLeavesEarlierResultsUntouched) {
     EXPECT_EQ(fs::last_write_time(dir / "res" / "summary.json"), before_time) << c.what;
     EXPECT_FALSE(fs::exists(dir / "res.partial")) << c.what;
   }
-  const CliRun missing = wheatdem("run no_such_file.toml --out res --quiet", dir);
+  const CliRun missing = run_cli("run no_such_file.toml --out res --quiet", dir);
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_NE(missing.output.find("no_such_file.toml"), std::string::npos);
-  const CliRun bad_set = wheatdem("run tiny.toml --out res --quiet --set simulation.durtion=1", dir);
+  const CliRun bad_set = run_cli("run tiny.toml --out res --quiet --set simulation.durtion=1", dir);
   EXPECT_EQ(bad_set.exit_code, 2) << bad_set.output;
   EXPECT_NE(bad_set.output.find("did you mean 'duration'"), std::string::npos) << bad_set.output;
   EXPECT_EQ(slurp(dir / "res" / "summary.json"), before);
@@ -171,24 +154,24 @@ TEST_F(Cli, ResumedRunIsBitIdentical) {
     const auto at = summary.find("\"state_hash\"");
     return at == std::string::npos ? std::string("none") : summary.substr(at, 40);
   };
-  ASSERT_EQ(wheatdem("run tiny.toml --out whole --quiet", dir).exit_code, 0);
-  ASSERT_EQ(wheatdem("run tiny.toml --out half --quiet --set simulation.duration=0.025 --checkpoint-every 0.01", dir)
+  ASSERT_EQ(run_cli("run tiny.toml --out whole --quiet", dir).exit_code, 0);
+  ASSERT_EQ(run_cli("run tiny.toml --out half --quiet --set simulation.duration=0.025 --checkpoint-every 0.01", dir)
                 .exit_code,
             0);
   ASSERT_TRUE(fs::exists(dir / "half" / "checkpoint.bin"));
-  const CliRun r = wheatdem("run tiny.toml --out rest --quiet --resume half/checkpoint.bin", dir);
+  const CliRun r = run_cli("run tiny.toml --out rest --quiet --resume half/checkpoint.bin", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("resuming from half/checkpoint.bin"), std::string::npos) << r.output;
   EXPECT_EQ(hash(dir / "rest"), hash(dir / "whole"));
   EXPECT_NE(hash(dir / "half"), hash(dir / "whole"));
   // A damaged checkpoint is bad input.
   spit(dir / "junk.bin", "not a checkpoint");
-  EXPECT_EQ(wheatdem("run tiny.toml --out junk --quiet --resume junk.bin", dir).exit_code, 2);
+  EXPECT_EQ(run_cli("run tiny.toml --out junk --quiet --resume junk.bin", dir).exit_code, 2);
 }
 
 TEST_F(Cli, ForcedTimeStepIsAccepted) {
   spit(dir / "tiny.toml", kValid);
-  const CliRun r = wheatdem(
+  const CliRun r = run_cli(
       "run tiny.toml --out res --quiet --set simulation.time_step=3e-5 --set simulation.force_time_step=true "
       "--set simulation.duration=0.002",
       dir);
@@ -197,7 +180,7 @@ TEST_F(Cli, ForcedTimeStepIsAccepted) {
 
 // The built-in scenarios, shortened: each runs and its result says something physical.
 TEST_F(Cli, BuiltinPourFills) {
-  const CliRun r = wheatdem("run pour --out res --quiet --set simulation.duration=0.03", dir);
+  const CliRun r = run_cli("run pour --out res --quiet --set simulation.duration=0.03", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string summary = slurp(dir / "res" / "summary.json");
   EXPECT_GT(json_number(summary, "spheres"), 3000);
@@ -207,7 +190,7 @@ TEST_F(Cli, BuiltinPourFills) {
 }
 
 TEST_F(Cli, BuiltinMeshDropRollsOffThePlate) {
-  const CliRun r = wheatdem("run mesh_drop --out res --quiet", dir);
+  const CliRun r = run_cli("run mesh_drop --out res --quiet", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string summary = slurp(dir / "res" / "summary.json");
   EXPECT_EQ(json_number(summary, "spheres"), 5);
@@ -223,7 +206,7 @@ TEST_F(Cli, BuiltinMeshDropRollsOffThePlate) {
 // rigid grains, dropped 10 mm onto a floor. The gentle landing breaks nothing, and the bond
 // frames and the break log are written.
 TEST_F(Cli, BondedGrainsExampleHoldsTogether) {
-  const CliRun r = wheatdem("run '" WHEATDEM_SOURCE_DIR "/examples/bonded_grains.toml' --out res --quiet", dir);
+  const CliRun r = run_cli("run '" WHEATDEM_SOURCE_DIR "/examples/bonded_grains.toml' --out res --quiet", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string summary = slurp(dir / "res" / "summary.json");
   EXPECT_EQ(json_number(summary, "count"), 6) << summary;
@@ -236,7 +219,7 @@ TEST_F(Cli, BondedGrainsExampleHoldsTogether) {
 // The bonded benchmarks run and report their figure (short windows: this checks the path).
 TEST_F(Cli, BondedBenchmarksRun) {
   for (const char* problem : {"chains", "grains"}) {
-    const CliRun r = wheatdem(std::string("bench ") + problem + " --warm 2 --steps 5 --threads 1", dir);
+    const CliRun r = run_cli(std::string("bench ") + problem + " --warm 2 --steps 5 --threads 1", dir);
     ASSERT_EQ(r.exit_code, 0) << problem << ": " << r.output;
     const auto at = r.output.rfind("sphere_steps_per_s=");
     ASSERT_NE(at, std::string::npos) << r.output;
@@ -245,7 +228,7 @@ TEST_F(Cli, BondedBenchmarksRun) {
 }
 
 TEST_F(Cli, DefaultJobIsListed) {
-  const CliRun r = wheatdem("scenarios", dir);
+  const CliRun r = run_cli("scenarios", dir);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.output.find("pour"), std::string::npos);
 }
@@ -257,12 +240,12 @@ TEST_F(Cli, BenchPrintsSphereStepsPerSecond) {
     f << 0.01 + 0.004 * (k & 1) << ' ' << 0.01 + 0.004 * ((k >> 1) & 1) << ' ' << 0.0015 + 0.0032 * (k >> 2)
       << " 0.0015\n";
   f.close();
-  const CliRun r = wheatdem("bench settle --from start.txt --warm 10 --steps 50 --threads 1", dir);
+  const CliRun r = run_cli("bench settle --from start.txt --warm 10 --steps 50 --threads 1", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto at = r.output.rfind("sphere_steps_per_s=");
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_GT(std::stod(r.output.substr(at + 19)), 0.0);
-  EXPECT_EQ(wheatdem("bench nosuch", dir).exit_code, 2);
+  EXPECT_EQ(run_cli("bench nosuch", dir).exit_code, 2);
 }
 
 namespace {
@@ -289,7 +272,7 @@ double json_at(const std::string& json, std::initializer_list<const char*> path)
 // and a run resumed from a checkpoint taken half way ends in the same state with the same totals.
 TEST_F(Cli, CollectionBoxExampleCountsEverythingOnce) {
   const std::string example = "'" WHEATDEM_SOURCE_DIR "/examples/collection_box.toml'";
-  const CliRun r = wheatdem("run " + example + " --out res --quiet", dir);
+  const CliRun r = run_cli("run " + example + " --out res --quiet", dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = slurp(dir / "res" / "summary.json");
   EXPECT_EQ(json_at(s, {"spheres"}), 0) << s;
@@ -309,10 +292,10 @@ TEST_F(Cli, CollectionBoxExampleCountsEverythingOnce) {
   const std::string last = slurp(dir / "res" / "frames" / "spheres_00020.vtp");
   EXPECT_NE(last.find("NumberOfPoints=\"0\""), std::string::npos);
 
-  ASSERT_EQ(wheatdem("run " + example + " --out half --quiet --set simulation.duration=0.2 --checkpoint-every 0.1", dir)
+  ASSERT_EQ(run_cli("run " + example + " --out half --quiet --set simulation.duration=0.2 --checkpoint-every 0.1", dir)
                 .exit_code,
             0);
-  const CliRun rest = wheatdem("run " + example + " --out rest --quiet --resume half/checkpoint.bin", dir);
+  const CliRun rest = run_cli("run " + example + " --out rest --quiet --resume half/checkpoint.bin", dir);
   ASSERT_EQ(rest.exit_code, 0) << rest.output;
   const std::string t = slurp(dir / "rest" / "summary.json");
   auto from = [](const std::string& text, const char* key) {

@@ -26,6 +26,10 @@
 #include "io/stl.hpp"
 #include "scratch_dir.hpp"
 #include "test_physics_util.hpp"
+#include "cli_util.hpp"
+
+using wheatdem::testing_support::slurp;
+using wheatdem::testing_support::spit;
 
 using namespace wheatdem;
 using namespace wheatdem::geometry;
@@ -39,14 +43,6 @@ class ScratchDir : public testing_support::ScratchDir {
  public:
   ScratchDir() : testing_support::ScratchDir("wheatdem_gen_") {}
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-void spit(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::ios::binary) << bytes; }
 
 Vec3 corner(const TriangleMesh& m, std::size_t t, int k) {
   return m.vertices[static_cast<std::size_t>(m.triangles[t][static_cast<std::size_t>(k)])];

@@ -16,6 +16,11 @@
 
 #include "io/scenario.hpp"
 #include "scratch_dir.hpp"
+#include "cli_util.hpp"
+
+using wheatdem::testing_support::CliRun;
+using wheatdem::testing_support::slurp;
+using wheatdem::testing_support::spit;
 
 using namespace wheatdem;
 namespace fs = std::filesystem;
@@ -47,14 +52,6 @@ radius = 0.002
 positions = [[0.0, 0.0, 0.01]]
 )";
 
-void spit(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The ScenarioError message of loading `mesh_keys` (appended to the [[mesh]]), or "" if it loads.
 std::string error_of(const std::string& mesh_keys, const fs::path& dir) {
   spit(dir / "s.toml", std::string(kHead) + mesh_keys + kSpheres);
@@ -66,20 +63,7 @@ std::string error_of(const std::string& mesh_keys, const fs::path& dir) {
   return "";
 }
 
-struct CliRun {
-  int exit_code;
-  std::string output;
-};
-
-CliRun run_cli(const std::string& args, const fs::path& cwd) {
-  const std::string cmd = "cd '" + cwd.string() + "' && '" WHEATDEM_BINARY "' " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+CliRun run_cli(const std::string& args, const fs::path& cwd) { return wheatdem::testing_support::run_wheatdem(args, cwd); }
 
 }  // namespace
 

@@ -18,33 +18,17 @@
 #include "io/variety_file.hpp"
 #include "scratch_dir.hpp"
 #include "wheat/plant.hpp"
+#include "cli_util.hpp"
+
+using wheatdem::testing_support::CliRun;
+using wheatdem::testing_support::slurp;
 
 namespace fs = std::filesystem;
 using wheatdem::testing_support::ScratchDir;
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;
-};
-
-CliRun wheatdem_cli(const std::string& args, const fs::path& cwd) {
-  const std::string cmd = "cd '" + cwd.string() + "' && OMP_NUM_THREADS=1 '" WHEATDEM_BINARY "' " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+CliRun wheatdem_cli(const std::string& args, const fs::path& cwd) { return wheatdem::testing_support::run_wheatdem(args, cwd, "OMP_NUM_THREADS=1"); }
 
 // The number after "key": that follows the first "section": (or from the start).
 double json_number(const std::string& json, const std::string& section, const std::string& key) {
