@@ -48,14 +48,29 @@ TEST(Lab, JointTensileAndShearPeaksMatchTable5) {
   }
 }
 
-TEST(Lab, ShearPeakMatchesTable4) {
+// Shear per internode, every internode of every variety: the peak is tau_max A_s within 9 %
+// (the paper's worst 8.8 %). LC2 internode 4 read +91 % while the blade contact's time step
+// was set against the segment's whole mass rather than its effective mass at the blade.
+TEST(Lab, ShearPeakMatchesTable4ForEveryInternode) {
   for (const char* name : {"LC2", "LM35", "XKH9"}) {
     const Variety v = io::builtin_variety(name);
-    LabSettings s;
-    s.internodes = {1};
-    const LabResult r = stalk_shear(v, v, s);
+    const LabResult r = stalk_shear(v, v, LabSettings{});
     print(r);
+    ASSERT_EQ(r.rows.size(), v.internodes.size());
     for (const LabRow& row : r.rows) EXPECT_LT(std::fabs(row.error_percent), 9.0) << row.quantity;
+  }
+}
+
+// The shear test at half speed, every internode of LC2 (its internode 4 rang at full speed).
+TEST(Lab, ShearPeakIsQuasiStaticOnEveryLC2Internode) {
+  const Variety v = io::builtin_variety("LC2");
+  const LabSettings s;
+  for (int n = 1; n <= static_cast<int>(v.internodes.size()); ++n) {
+    const double full = measure_stalk_shear(v, n, s.shear_speed, s).peak_force;
+    const double half = measure_stalk_shear(v, n, 0.5 * s.shear_speed, s).peak_force;
+    std::printf("[lab] LC2 internode %d shear: %.6g N at full speed, %.6g N at half (%+.3f %%)\n", n, full, half,
+                100.0 * (half / full - 1.0));
+    EXPECT_LT(std::fabs(half / full - 1.0), 0.01) << "internode " << n;
   }
 }
 

@@ -34,18 +34,22 @@ CliRun wheatdem_cli(const std::string& args, const fs::path& cwd) { return wheat
 
 // From a start 30 % off, each calibration reaches the measured value within 1 % (its
 // tolerance is 0.5 %) in a few runs: friction (slope), joint strength (joint), and the
-// restitution of an end-first grain drop, whose response is far from proportional.
+// restitution of a grain and a stalk drop, and an internode's tensile strength and normal
+// stiffness (the tensile test's peak and initial stiffness).
 TEST(LabCalibrate, ConvergesFromAStartThirtyPercentOff) {
   const Variety v = io::builtin_variety("LM35");
+  const double sigma = v.internodes[1].tensile_strength, k_n = v.internodes[1].normal_stiffness;
   struct Case {
     const char* test;
     const char* pair;
     double start;
   };
   for (const Case c : {Case{"slope", "grain-steel", 0.7 * 0.51}, Case{"joint", "", 1.3 * 0.30e6},
-                       Case{"drop", "grain-acrylic", 1.3 * 0.57}, Case{"drop", "stalk-steel", 0.7 * 0.9}}) {
+                       Case{"drop", "grain-acrylic", 1.3 * 0.57}, Case{"drop", "stalk-steel", 0.7 * 0.9},
+                       Case{"tensile", "", 1.3 * sigma}, Case{"stiffness", "", 0.7 * k_n}}) {
     CalibrationSpec spec;
     spec.test = c.test;
+    spec.internode = 2;
     if (*c.pair) spec.pair = c.pair;
     spec.start = c.start;
     const CalibrationResult r = calibrate(v, v, spec, LabSettings{}, [&](const CalibrationStep& s) {
@@ -55,6 +59,10 @@ TEST(LabCalibrate, ConvergesFromAStartThirtyPercentOff) {
     EXPECT_TRUE(r.converged) << c.test;
     EXPECT_LT(std::fabs(r.simulated / r.target - 1.0), 0.01) << c.test;
     EXPECT_LE(r.steps.size(), 8u) << c.test;
+    // Tensile and stiffness start from the variety's own value 30 % off: calibration must
+    // come back to it (the lab reads both within 0.03 % of Table 4), not just to the target.
+    if (std::string(c.test) == "tensile") { EXPECT_NEAR(r.input / sigma, 1.0, 0.01); }
+    if (std::string(c.test) == "stiffness") { EXPECT_NEAR(r.input / k_n, 1.0, 0.01); }
   }
 }
 

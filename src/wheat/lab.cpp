@@ -398,9 +398,23 @@ TensileMeasurement measure_stalk_shear(const Variety& v, int internode, double s
     const double r = 0.5 * d;
     const double overlap = std::pow(3.0 * f / (4.0 * e_star * std::sqrt(r)), 2.0 / 3.0);
     const double sn = 2.0 * e_star * std::sqrt(r * overlap);
-    const double m = st.bodies.mass[static_cast<std::size_t>(second)];
+    // The blade touches the segment at one end, far from its centre of mass: there the segment
+    // answers with its effective mass 1/m_eff = 1/m + (r x n) . I^-1 (r x n), about a quarter
+    // of m for a long segment (tipping about the far end). The blade spring acts in parallel
+    // with the bond's shear spring next to it. Against the whole mass instead, omega dt reached
+    // 2.5 on LC2 internode 4 and the blade contact rang up at the two-step period to twice the
+    // true peak.
+    const std::size_t b = static_cast<std::size_t>(second);
+    const Vec3 arm = cross(pushed - st.bodies.position[b], dir);
+    const Vec3 arm_p = rotate_inverse(st.bodies.orientation[b], arm);
+    const Vec3& ii = st.bodies.inv_inertia[b];
+    const double inv_m_eff = st.bodies.inv_mass[b] + arm_p.x * arm_p.x * ii.x + arm_p.y * arm_p.y * ii.y +
+                             arm_p.z * arm_p.z * ii.z;
+    const BondParameters& bp =
+        sp.model.bond_types[static_cast<std::size_t>(st.bonds.type[static_cast<std::size_t>(bond)])];
+    const double k = sn + bp.shear_stiffness * bp.area();  // N/m
     sp.model.dt = std::min(time_step(sp.model, st, speed, s.time_step_fraction),
-                           s.time_step_fraction * 2.0 * kPi * std::sqrt(m / sn));
+                           s.time_step_fraction * 2.0 * kPi * std::sqrt(1.0 / (inv_m_eff * k)));
   }
   const double max_travel = gap + 20.0 * data.shear_strength / data.shear_stiffness + 0.05 * d;
   TensileMeasurement r = run_loading(
