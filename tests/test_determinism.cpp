@@ -5,10 +5,14 @@
 // matching is exercised too.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
+#include <filesystem>
 #include <random>
 
 #include "engine/parallel.hpp"
 #include "engine/step.hpp"
+#include "io/checkpoint.hpp"
 
 using namespace wheatdem;
 
@@ -80,4 +84,31 @@ TEST(Determinism, RunStepsIsStepAtATime) {
     EXPECT_EQ(a.step, b.step);
     EXPECT_EQ(state_hash(a), state_hash(b)) << (mesh ? "with the mesh" : "planes only");
   }
+}
+
+// Checkpoint and resume on the threaded path: the pair stage's threads own slot ranges cut by
+// estimated work (re-cut at list builds and every 1,000 steps), and the order in which a slot's
+// forces are summed follows the cut, so the cut is part of the state. Stopped at step 700 and
+// resumed, the run crosses two re-cuts and several builds and must end bit-identical. Two
+// threads are asked for whatever the machine has.
+TEST(Determinism, ResumeOnTwoThreadsIsBitIdentical) {
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "wheatdem_test_resume_threads";
+  std::filesystem::create_directories(dir);
+  Model m1, m2;
+  State whole, first;
+  build(m1, whole);
+  build(m2, first);
+  run_steps(m1, whole, 2400);
+  run_steps(m2, first, 700);
+  io::write_checkpoint(dir / "at700.ckpt", first);
+  State resumed = io::read_checkpoint(dir / "at700.ckpt", m2);
+  run_steps(m2, resumed, 1700);
+  omp_set_num_threads(threads_before);
+  EXPECT_EQ(whole.neighbours.thread_start.size(), 3u) << "the pair stage should have run on two threads";
+  EXPECT_GT(whole.neighbours.builds, 2);
+  EXPECT_EQ(whole.step, resumed.step);
+  EXPECT_EQ(state_hash(whole), state_hash(resumed));
+  std::filesystem::remove_all(dir);
 }

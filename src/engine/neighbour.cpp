@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "engine/geometry.hpp"
 #include "engine/parallel.hpp"
 
@@ -427,10 +429,36 @@ void build_neighbours(const Model& model, State& state) {
       state.wall_count[i] = 0;
   }
 
+  balance_pair_threads(nl, count, count > kParallelMinSpheres ? omp_get_max_threads() : 1);
   nl.build_position = state.position;
   state.mesh_build_pose = state.mesh_pose;
   state.mesh_drift = 0.0;
   ++nl.builds;
+}
+
+void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team) {
+  // Relative costs, from callgrind on the settle bed (docs/performance.md): a list entry's
+  // selection ~45 instructions, a touching pair's fill, law and scatter ~200, a sphere's own
+  // set-up ~20. With slots cut by count, the thread holding the bottom of a settled bed had
+  // ~17 % more touching pairs than the other and the other waited at the barrier.
+  constexpr std::int64_t kSphere = 2, kEntry = 5, kTouching = 20;
+  nl.thread_start.assign(static_cast<std::size_t>(team) + 1, spheres);
+  nl.thread_start[0] = 0;
+  if (team <= 1 || spheres == 0) return;
+  const std::int32_t* row = nl.row_start.data();
+  const std::uint8_t* touching = nl.touching.data();
+  std::int64_t total = 0;
+  for (std::int64_t k = 0; k < row[spheres]; ++k) total += touching[k];
+  total = total * kTouching + static_cast<std::int64_t>(row[spheres]) * kEntry + spheres * kSphere;
+  std::int64_t acc = 0;
+  int t = 1;
+  for (std::int64_t i = 0; i < spheres && t < team; ++i) {
+    // Slot i goes to the thread whose share the work before it falls in.
+    while (t < team && acc >= total * t / team) nl.thread_start[static_cast<std::size_t>(t++)] = i;
+    std::int64_t w = kSphere + kEntry * (row[i + 1] - row[i]);
+    for (std::int32_t k = row[i]; k < row[i + 1]; ++k) w += kTouching * touching[k];
+    acc += w;
+  }
 }
 
 }  // namespace wheatdem

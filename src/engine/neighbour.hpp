@@ -23,6 +23,12 @@ double rebuild_displacement2(const State& state);
 // Rebuilds the sphere-pair list and the triangle candidates, re-ordering sphere storage.
 void build_neighbours(const Model& model, State& state);
 
+// Cuts the sphere slots into `team` ranges of equal estimated pair-stage work, from the list
+// and its touching flags as they are now: NeighbourList::thread_start. build_neighbours calls
+// it with the team the pair stage will use; the pair stage calls it only when the team has
+// changed since (a resume on another thread count).
+void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team);
+
 // The skin used when Model::skin is 0: 10 % of the largest sphere diameter (0.3 mm for the
 // 1.5 mm spheres of the settle benchmark, the value LIGGGHTS and LAMMPS were timed with).
 double default_skin(const State& state);

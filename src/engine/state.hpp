@@ -57,6 +57,10 @@ struct NeighbourList {
   std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
   std::vector<SphereMotion> motion;                      // (nsphere) scratch of pair_stage
   std::vector<SpherePlace> place;                        // (nsphere) scratch of pair_stage
+  // (team + 1): the pair stage's thread t owns slots [thread_start[t], thread_start[t+1]),
+  // cut at each build so that the threads' estimated work (list entries and touching pairs)
+  // is equal. Part of the state: the order in which a slot's forces are summed follows it.
+  std::vector<std::int64_t> thread_start;
   std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
   double skin = 0.0;                    // m
   std::int64_t builds = 0;              // how many times the list was rebuilt

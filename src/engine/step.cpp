@@ -238,11 +238,20 @@ void pair_stage_t(const Model& model, State& s) {
   if (static_cast<int>(nl.batch_storage.size()) < team * static_cast<int>(sizeof(PairBatch) + 64))
     nl.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(PairBatch) + 64));
   double max_ratio = 0.0;
+  // Re-cut every kRebalanceSteps too, starting at step 1 (the first list is built before any
+  // pair has been found touching): a list built before the bed settled can last thousands of
+  // steps.
+  constexpr std::int64_t kRebalanceSteps = 1000;
+  if (nl.thread_start.size() != static_cast<std::size_t>(team) + 1 || nl.thread_start.back() != n ||
+      (team > 1 && s.step % kRebalanceSteps == 1))
+    balance_pair_threads(nl, n, team);
+  const std::int64_t* split = nl.thread_start.data();
 
 #pragma omp parallel num_threads(team) reduction(max : max_ratio)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const std::int64_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    // The balanced cut of the last list build (a smaller team than asked: an even cut).
+    const std::int64_t lo = nt == team ? split[t] : n * t / nt, hi = nt == team ? split[t + 1] : n * (t + 1) / nt;
     std::vector<DeferredPairForce>& deferred = nl.deferred[static_cast<std::size_t>(t)];
     deferred.clear();
     unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);

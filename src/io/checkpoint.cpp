@@ -19,7 +19,7 @@ static_assert(sizeof(BondBreak) == 96 && sizeof(WallContact) == 80 && sizeof(Con
               sizeof(State::AppliedLoad) == 56 && sizeof(StepStatus) == 24 && sizeof(Quat) == 32 &&
                   sizeof(MeshPose) == 128 && sizeof(MeshLoad) == 48,
               "a checkpointed record gained padding or a field: update the format");
-constexpr char kMagic[17] = "wheatdem-ckpt-02";
+constexpr char kMagic[17] = "wheatdem-ckpt-03";
 
 // Every field of the State that a resumed run needs, in file order. `A` is a writer or a
 // reader; one list serves both so that they cannot disagree.
@@ -50,6 +50,7 @@ void state_fields(A& a, S& s) {
   a.vec("neighbours.history", s.neighbours.history);
   a.vec("neighbours.touching", s.neighbours.touching);
   a.vec("neighbours.overlap_offset", s.neighbours.overlap_offset);
+  a.vec("neighbours.thread_start", s.neighbours.thread_start);
   a.vec("neighbours.build_position", s.neighbours.build_position);
   a.pod("neighbours.skin", s.neighbours.skin);
   a.pod("neighbours.builds", s.neighbours.builds);
