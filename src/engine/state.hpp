@@ -57,6 +57,10 @@ struct NeighbourList {
   std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
   std::vector<SphereMotion> motion;                      // (nsphere) scratch of pair_stage
   std::vector<SpherePlace> place;                        // (nsphere) scratch of pair_stage
+  // The step and list build at which the drift (models without bodies) last wrote `motion`
+  // and `place` and seeded the forces with gravity, so that the pair stage need not: valid
+  // while both still match (a rebuild in between re-orders the slots).
+  std::int64_t records_step = -1, records_builds = -1;
   // (team + 1): the pair stage's thread t owns slots [thread_start[t], thread_start[t+1]),
   // cut at each build so that the threads' estimated work (list entries and touching pairs)
   // is equal. Part of the state: the order in which a slot's forces are summed follows it.

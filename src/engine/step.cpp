@@ -218,6 +218,9 @@ void pair_stage_t(const Model& model, State& s) {
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   const Vec3 g = model.gravity;
+  // The drift may have written the records and seeded the forces already (kick_drift).
+  const bool seeded = nl.records_step == s.step && nl.records_builds == nl.builds &&
+                      nl.motion.size() == static_cast<std::size_t>(n) && nl.place.size() == static_cast<std::size_t>(n);
   if (nl.motion.size() != static_cast<std::size_t>(n)) nl.motion.resize(static_cast<std::size_t>(n));
   SphereMotion* motion = nl.motion.data();
   if (nl.place.size() != static_cast<std::size_t>(n)) nl.place.resize(static_cast<std::size_t>(n));
@@ -256,14 +259,16 @@ void pair_stage_t(const Model& model, State& s) {
     deferred.clear();
     unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);
     PairBatch& b = *reinterpret_cast<PairBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
-    for (std::int64_t i = lo; i < hi; ++i) {
-      force[i] = m[i] * g;
-      torque[i] = Vec3{};
-      motion[i] = SphereMotion{v[i], r[i], w[i], inv_m[i]};
-      place[i] = SpherePlace{x[i], r[i]};
-    }
-    // The selection and the fill read the other threads' records.
+    if (!seeded) {
+      for (std::int64_t i = lo; i < hi; ++i) {
+        force[i] = m[i] * g;
+        torque[i] = Vec3{};
+        motion[i] = SphereMotion{v[i], r[i], w[i], inv_m[i]};
+        place[i] = SpherePlace{x[i], r[i]};
+      }
+      // The selection and the fill read the other threads' records.
 #pragma omp barrier
+    }
     int nb = 0;
     // First half: select the touching pairs without a data-dependent branch (about a third of
     // the list does not touch, in no predictable pattern: a branch here mispredicted on every
@@ -756,12 +761,25 @@ void kick(const Model& model, State& s) {
 // Checking in this pass saves the neighbour check its own pass over the positions.
 // kClosing: first the closing half-kick of the previous step, with the same forces (run_steps
 // between steps of lone spheres): the same operations as kick then kick_drift, one pass.
-template <bool kClosing>
+//
+// kSeed (models without bodies, whose spheres the drift leaves where the pair stage finds
+// them): also write the pair stage's motion and place records and seed force and torque with
+// gravity, in this pass over the spheres instead of one of the pair stage's own (which then
+// skips it, and the barrier after it, while NeighbourList::records_step/_builds match).
+template <bool kClosing, bool kSeed>
 bool kick_drift(const Model& model, State& s, double limit2) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double h = 0.5 * model.dt, dt = model.dt;
   const bool check = limit2 >= 0.0;
   const Vec3* x0 = s.neighbours.build_position.data();
+  NeighbourList& nl = s.neighbours;
+  if constexpr (kSeed) {
+    if (nl.motion.size() != static_cast<std::size_t>(n)) nl.motion.resize(static_cast<std::size_t>(n));
+    if (nl.place.size() != static_cast<std::size_t>(n)) nl.place.resize(static_cast<std::size_t>(n));
+  }
+  SphereMotion* motion = nl.motion.data();
+  SpherePlace* place = nl.place.data();
+  const Vec3 g = model.gravity;
   std::int64_t bad = 0;
   int moved = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
@@ -777,8 +795,19 @@ bool kick_drift(const Model& model, State& s, double limit2) {
     if (!std::isfinite(p.x + p.y + p.z)) ++bad;
     // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
     if (check && norm2(p - x0[i]) > limit2) moved = 1;
+    if constexpr (kSeed) {
+      const double ri = s.radius[i];
+      motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
+      place[i] = SpherePlace{p, ri};
+      s.force[i] = s.mass[i] * g;
+      s.torque[i] = Vec3{};
+    }
   }
   s.status.nan_spheres = bad;
+  if constexpr (kSeed) {
+    nl.records_step = s.step;
+    nl.records_builds = nl.builds;
+  }
   return moved != 0;
 }
 
@@ -890,7 +919,7 @@ void open_step(const Model& model, State& s) {
   // Body spheres are placed after the drift, so with bodies the list is checked apart.
   const bool bodies = s.bodies.count() > 0;
   const double limit2 = bodies ? -1.0 : rebuild_displacement2(s);
-  const bool moved = kick_drift<kClosing>(model, s, limit2);
+  const bool moved = bodies ? kick_drift<kClosing, false>(model, s, limit2) : kick_drift<kClosing, true>(model, s, limit2);
   if (bodies) body_kick_drift(model.dt, s);
   if (bodies ? neighbour_list_stale(s) : (moved || limit2 < 0.0)) build_neighbours(model, s);
 }
