@@ -7,6 +7,13 @@
 
 #include <omp.h>
 
+// The pair selection has an AVX-512 path (8 list entries at a time: gathers, a compare, and
+// compress into the batch lanes) where the build targets it; elsewhere the scalar loop.
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#define WHEATDEM_AVX512_SELECTION 1
+#include <immintrin.h>
+#endif
+
 #include "engine/body.hpp"
 #include "engine/bond.hpp"
 #include "engine/contact_law.hpp"
@@ -270,41 +277,99 @@ void pair_stage_t(const Model& model, State& s) {
 #pragma omp barrier
     }
     int nb = 0;
-    // First half: select the touching pairs without a data-dependent branch (about a third of
-    // the list does not touch, in no predictable pattern: a branch here mispredicted on every
-    // few pairs and cost more than the contact law). Each candidate is written to the next
-    // lane and the lane count advances only if it touches.
-    for (std::int64_t i = lo; i < hi; ++i) {
-      const Vec3 xi = place[i].position;
-      const double ri = place[i].radius;
-      // (The row's end is read once: the lane stores might alias it as far as the compiler knows.)
-      for (std::int32_t k = row[i], end = row[i + 1]; k < end; ++k) {
-        const std::int32_t j = partner[k];
-        const SpherePlace pj = place[j];
-        const Vec3 d = xi - pj.position;
-        // A broken bond's born overlap (m) is the zero of its contact: shrinking both radii
-        // by half of it leaves the arms unchanged and moves the zero (bond.hpp).
-        // The same arithmetic as the law's radii (the fill): with ri + r[j] - off instead,
-        // rounding let a pair through whose overlap came out -4e-19 (the law also clamps it).
-        double rsum = ri + pj.radius;
-        if constexpr (kOffsets) rsum = (ri - 0.5 * offset[k]) + (pj.radius - 0.5 * offset[k]);
-        const bool now = norm2(d) < rsum * rsum;
-        if (touching[k] && !now) hist[k] = ContactHistory{};  // a contact ended: rare
-        touching[k] = now;
-        b.pair[nb] = k;
-        b.i[nb] = static_cast<std::int32_t>(i);
-        b.j[nb] = j;
-        b.dx[nb] = d.x;
-        b.dy[nb] = d.y;
-        b.dz[nb] = d.z;
-        nb += now;
-        if (nb == kBatch) {
-          max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
-          nb = 0;
+#ifdef WHEATDEM_AVX512_SELECTION
+    if constexpr (!kOffsets) {
+      // Eight entries of a row at a time: their partners' places gathered, the touching test
+      // as a mask, the touching flags rewritten, and the touching entries compressed into the
+      // next lanes (in list order, so a row's pairs stay together for the flush). Compressed
+      // in registers and stored whole: Zen 4 compresses to memory slowly. A batch is flushed
+      // once fewer than 8 lanes are left, so a whole-vector store always fits.
+      const double* base = reinterpret_cast<const double*>(place);
+      static_assert(sizeof(SpherePlace) == 4 * sizeof(double), "gathers index places as 4 doubles");
+      const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m128i one = _mm_set1_epi8(1);
+      for (std::int64_t i = lo; i < hi; ++i) {
+        const std::int32_t row_end = row[i + 1];
+        if (row[i] == row_end) continue;
+        const __m512d xi = _mm512_set1_pd(place[i].position.x), yi = _mm512_set1_pd(place[i].position.y),
+                      zi = _mm512_set1_pd(place[i].position.z), ri = _mm512_set1_pd(place[i].radius);
+        const __m256i ivec = _mm256_set1_epi32(static_cast<std::int32_t>(i));
+        for (std::int32_t k = row[i]; k < row_end; k += 8) {
+          const int left = row_end - k;
+          const __mmask8 live = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+          const __m256i j = _mm256_maskz_loadu_epi32(live, partner + k);
+          const __m256i at = _mm256_slli_epi32(j, 2);  // index of place[j] in doubles
+          const __m512d zero = _mm512_setzero_pd();
+          const __m512d px = _mm512_mask_i32gather_pd(zero, live, at, base + 0, 8);
+          const __m512d py = _mm512_mask_i32gather_pd(zero, live, at, base + 1, 8);
+          const __m512d pz = _mm512_mask_i32gather_pd(zero, live, at, base + 2, 8);
+          const __m512d pr = _mm512_mask_i32gather_pd(zero, live, at, base + 3, 8);
+          const __m512d dx = _mm512_sub_pd(xi, px), dy = _mm512_sub_pd(yi, py), dz = _mm512_sub_pd(zi, pz);
+          const __m512d rsum = _mm512_add_pd(ri, pr);
+          const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
+          const __mmask8 now = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
+          const __m128i was_bytes = _mm_maskz_loadu_epi8(live, touching + k);
+          __mmask8 ended = static_cast<__mmask8>(_mm_test_epi8_mask(was_bytes, was_bytes) & ~now & live);
+          while (ended) {  // a contact ended: rare
+            hist[k + __builtin_ctz(ended)] = ContactHistory{};
+            ended = static_cast<__mmask8>(ended & (ended - 1));
+          }
+          _mm_mask_storeu_epi8(touching + k, live, _mm_maskz_mov_epi8(now, one));
+          if (now == 0) continue;
+          const __m256i kvec = _mm256_add_epi32(_mm256_set1_epi32(k), iota);
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + nb), _mm256_maskz_compress_epi32(now, kvec));
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nb), ivec);
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + nb), _mm256_maskz_compress_epi32(now, j));
+          _mm512_storeu_pd(b.dx + nb, _mm512_maskz_compress_pd(now, dx));
+          _mm512_storeu_pd(b.dy + nb, _mm512_maskz_compress_pd(now, dy));
+          _mm512_storeu_pd(b.dz + nb, _mm512_maskz_compress_pd(now, dz));
+          nb += __builtin_popcount(static_cast<unsigned>(now));
+          if (nb > kBatch - 8) {
+            max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
+            nb = 0;
+          }
         }
       }
+      if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
+    } else
+#endif
+    {
+      // First half: select the touching pairs without a data-dependent branch (about a third of
+      // the list does not touch, in no predictable pattern: a branch here mispredicted on every
+      // few pairs and cost more than the contact law). Each candidate is written to the next
+      // lane and the lane count advances only if it touches.
+      for (std::int64_t i = lo; i < hi; ++i) {
+        const Vec3 xi = place[i].position;
+        const double ri = place[i].radius;
+        // (The row's end is read once: the lane stores might alias it as far as the compiler knows.)
+        for (std::int32_t k = row[i], end = row[i + 1]; k < end; ++k) {
+          const std::int32_t j = partner[k];
+          const SpherePlace pj = place[j];
+          const Vec3 d = xi - pj.position;
+          // A broken bond's born overlap (m) is the zero of its contact: shrinking both radii
+          // by half of it leaves the arms unchanged and moves the zero (bond.hpp).
+          // The same arithmetic as the law's radii (the fill): with ri + r[j] - off instead,
+          // rounding let a pair through whose overlap came out -4e-19 (the law also clamps it).
+          double rsum = ri + pj.radius;
+          if constexpr (kOffsets) rsum = (ri - 0.5 * offset[k]) + (pj.radius - 0.5 * offset[k]);
+          const bool now = norm2(d) < rsum * rsum;
+          if (touching[k] && !now) hist[k] = ContactHistory{};  // a contact ended: rare
+          touching[k] = now;
+          b.pair[nb] = k;
+          b.i[nb] = static_cast<std::int32_t>(i);
+          b.j[nb] = j;
+          b.dx[nb] = d.x;
+          b.dy[nb] = d.y;
+          b.dz[nb] = d.z;
+          nb += now;
+          if (nb == kBatch) {
+            max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
+            nb = 0;
+          }
+        }
+      }
+      if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
     }
-    if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
   }
   for (int t = 0; t < team; ++t)
     for (const DeferredPairForce& d : nl.deferred[static_cast<std::size_t>(t)]) {
