@@ -3,16 +3,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <initializer_list>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <omp.h>
 
 #include "engine/model.hpp"
 #include "engine/parallel.hpp"
 #include "engine/state.hpp"
-#include "math/quat.hpp"
 
 namespace wheatdem {
 
@@ -126,21 +128,332 @@ std::int64_t form_bonds(const Model& model, State& s, int g1, int g2, double gap
 
 namespace {
 
-// The rotation that turns unit a onto unit b by the shortest way, followed by a turn of `phi`
-// (rad, small: one step's spin) about b, as a unit quaternion. The twist uses the rational
-// (Cayley) form cos = (1 - t^2)/(1 + t^2), sin = 2t/(1 + t^2) with t = phi/2: an exact rotation
-// by 2 atan(phi/2) = phi - phi^3/12, so no sine or cosine is taken and lengths are kept.
-inline Quat turn_with_axis(const Vec3& a, const Vec3& b, double phi) {
-  // Half-angle form of the shortest rotation a -> b: (1 + a.b, a x b), normalised.
-  const Vec3 k = cross(a, b);
-  const double w = 1.0 + dot(a, b);
-  const double inv = 1.0 / std::sqrt(w * w + norm2(k));
-  const Quat axis{w * inv, k.x * inv, k.y * inv, k.z * inv};
-  // Twist about b by phi: (cos(phi/2), sin(phi/2) b), here (1, phi/2 b) normalised, which turns
-  // by 2 atan(phi/2).
-  const double t = 0.5 * phi, it = 1.0 / std::sqrt(1.0 + t * t);
-  const Quat twist{it, t * it * b.x, t * it * b.y, t * it * b.z};
-  return twist * axis;
+// Intact bonds go through the law in batches, as the pair stage's contacts do (step.cpp,
+// docs/performance.md): a scalar fill gathers each bond's inputs into lane arrays, one
+// branch-free loop that the compiler vectorises advances every lane, and a scalar scatter
+// stores the new bond state (and handles the rare lane that broke). 32 lanes (about 14 KiB)
+// leave the L1 data cache room for what the fill gathers; the loop always runs all 32 (a short
+// batch is padded with copies of its first lane), so that it has no scalar remainder.
+constexpr int kBondBatch = 32;
+
+struct alignas(64) BondBatch {
+  std::int64_t bond[kBondBatch];
+  std::int32_t a[kBondBatch], b[kBondBatch];        // sphere slots
+  double dx[kBondBatch], dy[kBondBatch], dz[kBondBatch];     // x_a - x_b at the end of the step, m
+  double dvx[kBondBatch], dvy[kBondBatch], dvz[kBondBatch];  // v_a - v_b (half-step), m/s
+  double wax[kBondBatch], way[kBondBatch], waz[kBondBatch];  // rad/s
+  double wbx[kBondBatch], wby[kBondBatch], wbz[kBondBatch];  // rad/s
+  double dr[kBondBatch];                                     // r_a - r_b, m
+  // Stored state in, new state out.
+  double fn[kBondBatch], ftx[kBondBatch], fty[kBondBatch], ftz[kBondBatch];  // N
+  double mn[kBondBatch], mtx[kBondBatch], mty[kBondBatch], mtz[kBondBatch];  // N m
+  double nx[kBondBatch], ny[kBondBatch], nz[kBondBatch];                     // unit axis b -> a
+  // Type coefficients, filled only when the model has more than one bond type.
+  double kn_a[kBondBatch], kt_a[kBondBatch], kt_j[kBondBatch], kn_i[kBondBatch];
+  double inv_area[kBondBatch], r_over_i[kBondBatch], r_over_j[kBondBatch];
+  double inv_sigma_c[kBondBatch], inv_tau_c[kBondBatch];
+  double damp_n[kBondBatch], damp_t[kBondBatch], damp_twist[kBondBatch], damp_bend[kBondBatch];
+  // Damped models only.
+  double inv_m_sum[kBondBatch], r_mean[kBondBatch];  // 1/kg, m
+  // Out.
+  double fx[kBondBatch], fy[kBondBatch], fz[kBondBatch];        // force on a, N
+  double tax[kBondBatch], tay[kBondBatch], taz[kBondBatch];     // torque on a, N m
+  double tbx[kBondBatch], tby[kBondBatch], tbz[kBondBatch];     // torque on b, N m
+  double dist[kBondBatch];                                      // |x_a - x_b|, m
+  double sigma[kBondBatch], tau[kBondBatch];                    // Pa
+  double ratio_n[kBondBatch], ratio_t[kBondBatch];              // sigma/sigma_c, tau/tau_c
+};
+
+// Applies the rotation of the quaternion (w, u), of any length N = w^2 + |u|^2, to v, given
+// su = (2 / N) u: v + w t + u x t with t = su x v (for a unit quaternion, t = 2 u x v).
+inline Vec3 rotate_scaled(double w, const Vec3& u, const Vec3& su, const Vec3& v) {
+  const Vec3 t = cross(su, v);
+  return v + w * t + cross(u, t);
+}
+
+// The lanes of one batch. The stored shear force and bending moment are turned in two halves,
+// each the shortest rotation of one axis onto the next (end of the last step -> middle of this
+// one -> end of this one) followed by a twist of half the step's mean spin about the new axis,
+// with the increment added in between (see below). Each half turn is the quaternion
+//   twist(t, b) * shortest(a -> b) = (1, t b) (1 + a.b, a x b) = (1 + a.b, a x b + t (a + b))
+// (using b.(a x b) = 0 and b x (a x b) = a - (a.b) b for unit a, b), left unnormalised: the
+// rotation divides by its length squared instead, so it stays a rotation (lengths kept) to
+// rounding with no square root. The twist (1, t b) turns by 2 atan(t) for t = phi/2, the
+// Cayley form of a turn by phi that needs no sine or cosine (phi - phi^3/12).
+//
+// kOneType: the model has one bond type, whose coefficients `one` are scalars of the loop.
+// kDamped: some bond type has damping.
+template <bool kOneType, bool kDamped>
+[[gnu::noinline]] void bond_lanes(BondBatch& b, const BondCoefficients one, double dt) {
+  const double h = 0.5 * dt;
+#pragma GCC ivdep
+  for (int l = 0; l < kBondBatch; ++l) {
+    BondCoefficients c = one;
+    if constexpr (!kOneType) {
+      c.kn_a = b.kn_a[l];
+      c.kt_a = b.kt_a[l];
+      c.kt_j = b.kt_j[l];
+      c.kn_i = b.kn_i[l];
+      c.inv_area = b.inv_area[l];
+      c.r_over_i = b.r_over_i[l];
+      c.r_over_j = b.r_over_j[l];
+      c.inv_sigma_c = b.inv_sigma_c[l];
+      c.inv_tau_c = b.inv_tau_c[l];
+      if constexpr (kDamped) {
+        c.damp_n = b.damp_n[l];
+        c.damp_t = b.damp_t[l];
+        c.damp_twist = b.damp_twist[l];
+        c.damp_bend = b.damp_bend[l];
+      }
+    }
+    const Vec3 d{b.dx[l], b.dy[l], b.dz[l]};
+    const Vec3 dv{b.dvx[l], b.dvy[l], b.dvz[l]};
+    const Vec3 wa{b.wax[l], b.way[l], b.waz[l]}, wb{b.wbx[l], b.wby[l], b.wbz[l]};
+    const double dr = b.dr[l];
+    // The increment is the motion over the step, so it is measured in the geometry of the
+    // middle of the step (centres moved back by half a step at the half-step velocities the
+    // step moved them with). With the end-of-step geometry instead, the work of the stored
+    // force and the change of its energy differ at second order each step, and a swinging
+    // chain gains energy steadily (+3 % over 40,000 steps; tests/test_bonds.cpp).
+    const Vec3 d_mid = d - h * dv;
+    const double dist = std::sqrt(norm2(d)), dist_mid = std::sqrt(norm2(d_mid));
+    const double inv_both = 1.0 / (dist * dist_mid);
+    const Vec3 n = d * (inv_both * dist_mid);
+    const Vec3 n_mid = d_mid * (inv_both * dist);
+    // The bond's centre lies halfway across the gap (or the overlap) between the two surfaces:
+    // at -arm_a n_mid from a's centre and +arm_b n_mid from b's.
+    const double arm_a_mid = 0.5 * (dist_mid + dr), arm_b_mid = 0.5 * (dist_mid - dr);
+    const Vec3 v_rel = dv - cross(arm_a_mid * wa + arm_b_mid * wb, n_mid);
+    const Vec3 w_rel = wa - wb;
+
+    // Stored shear force and bending moment follow the bond: the turn of the axis, then the
+    // mean spin of the two spheres about it (SPEC 1.3). Left in the old plane they would
+    // grow a normal component as the bond turns, and a far-bent stalk would gain energy.
+    // The increment is added in the frame of the middle of the step (half the turn before,
+    // half after): the work the stored force does over the step then matches the change of
+    // its elastic energy to third order, where turning it all at once before the increment
+    // leaves a second-order mismatch per step that accumulates (+3 % of the energy of a
+    // swinging chain over 40,000 steps; tests/test_bonds.cpp).
+    const Vec3 n_old{b.nx[l], b.ny[l], b.nz[l]};
+    const double t = 0.125 * dot(wa + wb, n_mid) * dt;  // tan of a quarter of the step's mean spin
+    const double w1 = 1.0 + dot(n_old, n_mid);
+    const Vec3 u1 = cross(n_old, n_mid) + t * (n_old + n_mid);
+    const double w2 = 1.0 + dot(n_mid, n);
+    const Vec3 u2 = cross(n_mid, n) + t * (n_mid + n);
+    const double len1 = w1 * w1 + norm2(u1), len2 = w2 * w2 + norm2(u2);
+    const double two_over = 2.0 / (len1 * len2);
+    const Vec3 su1 = (two_over * len2) * u1, su2 = (two_over * len1) * u2;
+    Vec3 ft = rotate_scaled(w1, u1, su1, Vec3{b.ftx[l], b.fty[l], b.ftz[l]});
+    Vec3 mt = rotate_scaled(w1, u1, su1, Vec3{b.mtx[l], b.mty[l], b.mtz[l]});
+
+    const double du_n = dot(v_rel, n_mid) * dt;
+    const Vec3 du_t = dt * v_rel - du_n * n_mid;
+    const double dth_n = dot(w_rel, n_mid) * dt;
+    const Vec3 dth_t = dt * w_rel - dth_n * n_mid;
+    const double fn = b.fn[l] - c.kn_a * du_n;
+    ft -= c.kt_a * du_t;
+    const double mn = b.mn[l] - c.kt_j * dth_n;
+    mt -= c.kn_i * dth_t;
+    ft = rotate_scaled(w2, u2, su2, ft);
+    mt = rotate_scaled(w2, u2, su2, mt);
+    ft -= dot(ft, n) * n;  // rounding only
+    mt -= dot(mt, n) * n;
+
+    const double sigma = -fn * c.inv_area + std::sqrt(norm2(mt)) * c.r_over_i;
+    const double tau = std::sqrt(norm2(ft)) * c.inv_area + std::fabs(mn) * c.r_over_j;
+
+    Vec3 f = fn * n + ft;
+    Vec3 m = mn * n + mt;
+    if constexpr (kDamped) {
+      // Dashpots on the four components, each a fraction of the critical damping of its
+      // spring against the pair's reduced mass (or reduced sphere inertia). Not stored:
+      // they act on this step's rates only.
+      const double m_eff = 1.0 / std::max(b.inv_m_sum[l], 1e-300);  // kg
+      const double sqrt_m = std::sqrt(m_eff);                       // sqrt(kg)
+      const double sqrt_i = std::sqrt(0.4 * m_eff) * b.r_mean[l];   // sqrt(kg) m
+      const double vn = dot(v_rel, n), wn = dot(w_rel, n);
+      f -= (c.damp_n * sqrt_m * vn) * n + (c.damp_t * sqrt_m) * (v_rel - vn * n);
+      m -= (c.damp_twist * sqrt_i * wn) * n + (c.damp_bend * sqrt_i) * (w_rel - wn * n);
+    }
+    // Torques about the centres: arm x f with arms -arm_a n (from a) and +arm_b n (from b).
+    const Vec3 nf = cross(n, f);
+    const double arm_a = 0.5 * (dist + dr), arm_b = 0.5 * (dist - dr);
+    const Vec3 ta = m - arm_a * nf, tb = -m - arm_b * nf;
+
+    b.fn[l] = fn;
+    b.ftx[l] = ft.x;
+    b.fty[l] = ft.y;
+    b.ftz[l] = ft.z;
+    b.mn[l] = mn;
+    b.mtx[l] = mt.x;
+    b.mty[l] = mt.y;
+    b.mtz[l] = mt.z;
+    b.nx[l] = n.x;
+    b.ny[l] = n.y;
+    b.nz[l] = n.z;
+    b.fx[l] = f.x;
+    b.fy[l] = f.y;
+    b.fz[l] = f.z;
+    b.tax[l] = ta.x;
+    b.tay[l] = ta.y;
+    b.taz[l] = ta.z;
+    b.tbx[l] = tb.x;
+    b.tby[l] = tb.y;
+    b.tbz[l] = tb.z;
+    b.dist[l] = dist;
+    b.sigma[l] = sigma;
+    b.tau[l] = tau;
+    b.ratio_n[l] = sigma * c.inv_sigma_c;
+    b.ratio_t[l] = tau * c.inv_tau_c;
+  }
+}
+
+// What a batch reads and writes besides the batch itself.
+struct BondContext {
+  State* state;
+  BondState* bonds;
+  const BondCoefficients* coef;
+  BondCoefficients one;  // the only type's coefficients (kOneType only)
+  double dt;
+};
+
+// Fills the lanes [0, nb) hold only their bond and slots so far: gathers the rest, runs the
+// lanes, stores the new state and per-bond loads, and breaks the lanes over a criterion.
+template <bool kOneType, bool kDamped>
+[[gnu::noinline]] void flush_bonds(const BondContext& c, BondBatch& b, int nb, std::vector<BondBreak>& breaks) {
+  State& s = *c.state;
+  BondState& bs = *c.bonds;
+  const Vec3* x = s.position.data();
+  const Vec3* v = s.velocity.data();
+  const Vec3* w = s.omega.data();
+  const double* r = s.radius.data();
+  for (int l = 0; l < nb; ++l) {
+    const std::int64_t k = b.bond[l];
+    const std::int32_t ia = b.a[l], ib = b.b[l];
+    const Vec3 d = x[ia] - x[ib], dv = v[ia] - v[ib];
+    b.dx[l] = d.x;
+    b.dy[l] = d.y;
+    b.dz[l] = d.z;
+    b.dvx[l] = dv.x;
+    b.dvy[l] = dv.y;
+    b.dvz[l] = dv.z;
+    b.wax[l] = w[ia].x;
+    b.way[l] = w[ia].y;
+    b.waz[l] = w[ia].z;
+    b.wbx[l] = w[ib].x;
+    b.wby[l] = w[ib].y;
+    b.wbz[l] = w[ib].z;
+    b.dr[l] = r[ia] - r[ib];
+    b.fn[l] = bs.force_n[k];
+    b.ftx[l] = bs.force_t[k].x;
+    b.fty[l] = bs.force_t[k].y;
+    b.ftz[l] = bs.force_t[k].z;
+    b.mn[l] = bs.moment_n[k];
+    b.mtx[l] = bs.moment_t[k].x;
+    b.mty[l] = bs.moment_t[k].y;
+    b.mtz[l] = bs.moment_t[k].z;
+    b.nx[l] = bs.axis[k].x;
+    b.ny[l] = bs.axis[k].y;
+    b.nz[l] = bs.axis[k].z;
+    if constexpr (!kOneType) {
+      const BondCoefficients& p = c.coef[bs.type[k]];
+      b.kn_a[l] = p.kn_a;
+      b.kt_a[l] = p.kt_a;
+      b.kt_j[l] = p.kt_j;
+      b.kn_i[l] = p.kn_i;
+      b.inv_area[l] = p.inv_area;
+      b.r_over_i[l] = p.r_over_i;
+      b.r_over_j[l] = p.r_over_j;
+      b.inv_sigma_c[l] = p.inv_sigma_c;
+      b.inv_tau_c[l] = p.inv_tau_c;
+      if constexpr (kDamped) {
+        b.damp_n[l] = p.damp_n;
+        b.damp_t[l] = p.damp_t;
+        b.damp_twist[l] = p.damp_twist;
+        b.damp_bend[l] = p.damp_bend;
+      }
+    }
+    if constexpr (kDamped) {
+      b.inv_m_sum[l] = s.inv_mass[ia] + s.inv_mass[ib];
+      b.r_mean[l] = 0.5 * (r[ia] + r[ib]);
+    }
+  }
+  // A short batch: the lanes beyond it repeat lane 0 (their results are not used).
+  auto pad = [&](std::initializer_list<double*> lanes) {
+    for (double* lane : lanes) std::fill(lane + nb, lane + kBondBatch, lane[0]);
+  };
+  if (nb < kBondBatch) {
+    pad({b.dx, b.dy, b.dz, b.dvx, b.dvy, b.dvz, b.wax, b.way, b.waz, b.wbx, b.wby, b.wbz, b.dr, b.fn, b.ftx, b.fty,
+         b.ftz, b.mn, b.mtx, b.mty, b.mtz, b.nx, b.ny, b.nz});
+    if constexpr (!kOneType)
+      pad({b.kn_a, b.kt_a, b.kt_j, b.kn_i, b.inv_area, b.r_over_i, b.r_over_j, b.inv_sigma_c, b.inv_tau_c});
+    if constexpr (!kOneType && kDamped) pad({b.damp_n, b.damp_t, b.damp_twist, b.damp_bend});
+    if constexpr (kDamped) pad({b.inv_m_sum, b.r_mean});
+  }
+  bond_lanes<kOneType, kDamped>(b, c.one, c.dt);
+  for (int l = 0; l < nb; ++l) {
+    const std::int64_t k = b.bond[l];
+    const double ratio_n = b.ratio_n[l], ratio_t = b.ratio_t[l];
+    bs.utilisation[k] = std::max(ratio_n, ratio_t);
+    const Vec3 n{b.nx[l], b.ny[l], b.nz[l]};
+    bs.axis[k] = n;
+    if (ratio_n > 1.0 || ratio_t > 1.0) [[unlikely]] {
+      const std::int32_t ia = b.a[l], ib = b.b[l];
+      const double dist = b.dist[l];
+      bs.broken[k] = 1;
+      bs.force_n[k] = bs.moment_n[k] = 0.0;
+      bs.force_t[k] = bs.moment_t[k] = Vec3{};
+      bs.born_overlap[k] = std::max(0.0, r[ia] + r[ib] - dist);
+      bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
+      BondBreak e;
+      e.time = s.time + c.dt;
+      e.position = x[ib] + (r[ib] + 0.5 * (dist - r[ia] - r[ib])) * n;
+      e.bond = k;
+      e.sphere_a = bs.sphere_a[k];
+      e.sphere_b = bs.sphere_b[k];
+      e.body_a = s.sphere_body[ia];
+      e.body_b = s.sphere_body[ib];
+      e.group_a = s.group_of_id[bs.sphere_a[k]];
+      e.group_b = s.group_of_id[bs.sphere_b[k]];
+      e.criterion = ratio_n >= ratio_t ? BreakCriterion::kTension : BreakCriterion::kShear;
+      e.sigma = b.sigma[l];
+      e.tau = b.tau[l];
+      breaks.push_back(e);
+      continue;
+    }
+    bs.force_n[k] = b.fn[l];
+    bs.force_t[k] = {b.ftx[l], b.fty[l], b.ftz[l]};
+    bs.moment_n[k] = b.mn[l];
+    bs.moment_t[k] = {b.mtx[l], b.mty[l], b.mtz[l]};
+    bs.out_force_a[k] = {b.fx[l], b.fy[l], b.fz[l]};
+    bs.out_torque_a[k] = {b.tax[l], b.tay[l], b.taz[l]};
+    bs.out_torque_b[k] = {b.tbx[l], b.tby[l], b.tbz[l]};
+  }
+}
+
+// The bonds [lo, hi) of one thread, intact ones in batches.
+template <bool kOneType, bool kDamped>
+void bond_range(const BondContext& c, BondBatch& b, std::int64_t lo, std::int64_t hi, std::vector<BondBreak>& breaks) {
+  BondState& bs = *c.bonds;
+  const std::int32_t* slot_of = c.state->slot_of_id.data();
+  const std::uint8_t* broken = bs.broken.data();
+  const std::int64_t* sphere_a = bs.sphere_a.data();
+  const std::int64_t* sphere_b = bs.sphere_b.data();
+  int nb = 0;
+  for (std::int64_t k = lo; k < hi; ++k) {
+    if (broken[k]) [[unlikely]] {
+      bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
+      continue;
+    }
+    b.bond[nb] = k;
+    b.a[nb] = slot_of[sphere_a[k]];
+    b.b[nb] = slot_of[sphere_b[k]];
+    if (++nb == kBondBatch) {
+      flush_bonds<kOneType, kDamped>(c, b, nb, breaks);
+      nb = 0;
+    }
+  }
+  if (nb > 0) flush_bonds<kOneType, kDamped>(c, b, nb, breaks);
 }
 
 }  // namespace
@@ -155,23 +468,33 @@ void bond_stage(const Model& model, State& s) {
   bs.out_torque_b.resize(static_cast<std::size_t>(nb));
   const int team = nb > kParallelMinSpheres ? omp_get_max_threads() : 1;
   if (static_cast<int>(bs.thread_breaks.size()) < team) bs.thread_breaks.resize(static_cast<std::size_t>(team));
-  const std::int32_t* slot_of = s.slot_of_id.data();
-  const Vec3* x = s.position.data();
-  const Vec3* v = s.velocity.data();
-  const Vec3* w = s.omega.data();
-  const double* r = s.radius.data();
-  // What the loop needs of each bond type, without divisions in the loop.
-  struct Coefficients {
-    double kn_a, kt_a, kt_j, kn_i;         // N/m, N/m, N m/rad, N m/rad
-    double inv_area, r_over_i, r_over_j;   // 1/m^2, 1/m^3, 1/m^3
-    double inv_sigma_c, inv_tau_c;         // 1/Pa
-  };
-  std::vector<Coefficients> coef;
-  coef.reserve(model.bond_types.size());
-  for (const BondParameters& p : model.bond_types)
-    coef.push_back({p.normal_stiffness * p.area(), p.shear_stiffness * p.area(), p.shear_stiffness * p.polar_inertia(),
-                    p.normal_stiffness * p.bending_inertia(), 1.0 / p.area(), p.radius / p.bending_inertia(),
-                    p.radius / p.polar_inertia(), 1.0 / p.tensile_strength, 1.0 / p.shear_strength});
+  if (bs.batch_storage.size() < static_cast<std::size_t>(team) * (sizeof(BondBatch) + 64))
+    bs.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(BondBatch) + 64));
+  // What the lanes need of each bond type, without divisions in the loop (kept in the state's
+  // scratch: no allocation after the first step).
+  bs.coefficients.resize(model.bond_types.size());
+  bool damped = false;
+  for (std::size_t q = 0; q < model.bond_types.size(); ++q) {
+    const BondParameters& p = model.bond_types[q];
+    BondCoefficients& c = bs.coefficients[q];
+    c.kn_a = p.normal_stiffness * p.area();
+    c.kt_a = p.shear_stiffness * p.area();
+    c.kt_j = p.shear_stiffness * p.polar_inertia();
+    c.kn_i = p.normal_stiffness * p.bending_inertia();
+    c.inv_area = 1.0 / p.area();
+    c.r_over_i = p.radius / p.bending_inertia();
+    c.r_over_j = p.radius / p.polar_inertia();
+    c.inv_sigma_c = 1.0 / p.tensile_strength;
+    c.inv_tau_c = 1.0 / p.shear_strength;
+    const double z2 = 2.0 * p.damping;
+    c.damp_n = z2 * std::sqrt(c.kn_a);
+    c.damp_t = z2 * std::sqrt(c.kt_a);
+    c.damp_twist = z2 * std::sqrt(c.kt_j);
+    c.damp_bend = z2 * std::sqrt(c.kn_i);
+    damped = damped || p.damping > 0.0;
+  }
+  const bool one_type = bs.coefficients.size() == 1;
+  const BondContext context{&s, &bs, bs.coefficients.data(), bs.coefficients[0], dt};
 
 #pragma omp parallel num_threads(team)
   {
@@ -179,116 +502,18 @@ void bond_stage(const Model& model, State& s) {
     std::vector<BondBreak>& breaks = bs.thread_breaks[static_cast<std::size_t>(t)];
     breaks.clear();
     const std::int64_t lo = nb * t / nt, hi = nb * (t + 1) / nt;
-    for (std::int64_t k = lo; k < hi; ++k) {
-      if (bs.broken[k]) {
-        bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
-        continue;
-      }
-      const BondParameters& p = model.bond_types[static_cast<std::size_t>(bs.type[k])];
-      const std::int32_t ia = slot_of[bs.sphere_a[k]], ib = slot_of[bs.sphere_b[k]];
-      const Vec3 d = x[ia] - x[ib];
-      const double dist = std::sqrt(norm2(d));
-      const Vec3 n = d * (1.0 / dist);
-      // The bond's centre: halfway across the gap (or the overlap) between the two surfaces.
-      const Vec3 xc = x[ib] + (r[ib] + 0.5 * (dist - r[ia] - r[ib])) * n;
-      const Vec3 arm_a = xc - x[ia], arm_b = xc - x[ib];
-      // The increment is the motion over the step, so it is measured in the geometry of the
-      // middle of the step (centres moved back by half a step at the half-step velocities the
-      // step moved them with). With the end-of-step geometry instead, the work of the stored
-      // force and the change of its energy differ at second order each step, and a swinging
-      // chain gains energy steadily (+3 % over 40,000 steps; tests/test_bonds.cpp).
-      const Vec3 xa_mid = x[ia] - (0.5 * dt) * v[ia], xb_mid = x[ib] - (0.5 * dt) * v[ib];
-      const Vec3 d_mid = xa_mid - xb_mid;
-      const double dist_mid = std::sqrt(norm2(d_mid));
-      const Vec3 n_mid = d_mid * (1.0 / dist_mid);
-      const Vec3 xc_mid = xb_mid + (r[ib] + 0.5 * (dist_mid - r[ia] - r[ib])) * n_mid;
-      const Vec3 v_rel = (v[ia] + cross(w[ia], xc_mid - xa_mid)) - (v[ib] + cross(w[ib], xc_mid - xb_mid));
-      const Vec3 w_rel = w[ia] - w[ib];
-
-      // Stored shear force and bending moment follow the bond: the turn of the axis, then the
-      // mean spin of the two spheres about it (SPEC 1.3). Left in the old plane they would
-      // grow a normal component as the bond turns, and a far-bent stalk would gain energy.
-      // The increment is added in the frame of the middle of the step (half the turn before,
-      // half after): the work the stored force does over the step then matches the change of
-      // its elastic energy to third order, where turning it all at once before the increment
-      // leaves a second-order mismatch per step that accumulates (+3 % of the energy of a
-      // swinging chain over 40,000 steps; tests/test_bonds.cpp).
-      const Vec3 n_old = bs.axis[k];
-      const double half_twist = 0.25 * dot(w[ia] + w[ib], n_mid) * dt;
-      const Quat first = turn_with_axis(n_old, n_mid, half_twist);
-      Vec3 ft = rotate(first, bs.force_t[k]);
-      Vec3 mt = rotate(first, bs.moment_t[k]);
-
-      const Coefficients& c = coef[static_cast<std::size_t>(bs.type[k])];
-      const double du_n = dot(v_rel, n_mid) * dt;
-      const Vec3 du_t = dt * v_rel - du_n * n_mid;
-      const double dth_n = dot(w_rel, n_mid) * dt;
-      const Vec3 dth_t = dt * w_rel - dth_n * n_mid;
-      double fn = bs.force_n[k] - c.kn_a * du_n;
-      ft -= c.kt_a * du_t;
-      double mn = bs.moment_n[k] - c.kt_j * dth_n;
-      mt -= c.kn_i * dth_t;
-      const Quat second = turn_with_axis(n_mid, n, half_twist);
-      ft = rotate(second, ft);
-      mt = rotate(second, mt);
-      ft -= dot(ft, n) * n;  // rounding only
-      mt -= dot(mt, n) * n;
-
-      const double sigma = -fn * c.inv_area + std::sqrt(norm2(mt)) * c.r_over_i;
-      const double tau = std::sqrt(norm2(ft)) * c.inv_area + std::fabs(mn) * c.r_over_j;
-      const double ratio_n = sigma * c.inv_sigma_c, ratio_t = tau * c.inv_tau_c;
-      bs.utilisation[k] = std::max(ratio_n, ratio_t);
-      if (ratio_n > 1.0 || ratio_t > 1.0) {
-        bs.broken[k] = 1;
-        bs.force_n[k] = bs.moment_n[k] = 0.0;
-        bs.force_t[k] = bs.moment_t[k] = Vec3{};
-        bs.axis[k] = n;
-        bs.born_overlap[k] = std::max(0.0, r[ia] + r[ib] - dist);
-        bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
-        BondBreak e;
-        e.time = s.time + dt;
-        e.position = xc;
-        e.bond = k;
-        e.sphere_a = bs.sphere_a[k];
-        e.sphere_b = bs.sphere_b[k];
-        e.body_a = s.sphere_body[ia];
-        e.body_b = s.sphere_body[ib];
-        e.group_a = s.group_of_id[bs.sphere_a[k]];
-        e.group_b = s.group_of_id[bs.sphere_b[k]];
-        e.criterion = ratio_n >= ratio_t ? BreakCriterion::kTension : BreakCriterion::kShear;
-        e.sigma = sigma;
-        e.tau = tau;
-        breaks.push_back(e);
-        continue;
-      }
-      bs.force_n[k] = fn;
-      bs.force_t[k] = ft;
-      bs.moment_n[k] = mn;
-      bs.moment_t[k] = mt;
-      bs.axis[k] = n;
-
-      Vec3 f = fn * n + ft;
-      Vec3 m = mn * n + mt;
-      if (p.damping > 0.0) {
-        // Dashpots on the four components, each a fraction of the critical damping of its
-        // spring against the pair's reduced mass (or reduced sphere inertia). Not stored:
-        // they act on this step's rates only.
-        const double inv_ma = s.inv_mass[ia], inv_mb = s.inv_mass[ib];
-        const double m_eff = 1.0 / std::max(inv_ma + inv_mb, 1e-300);
-        const double r_mean = 0.5 * (r[ia] + r[ib]);
-        const double i_eff = 0.4 * m_eff * r_mean * r_mean;
-        const double vn = dot(v_rel, n), wn = dot(w_rel, n);
-        const double z2 = 2.0 * p.damping;
-        f -= (z2 * std::sqrt(c.kn_a * m_eff) * vn) * n;
-        f -= (z2 * std::sqrt(c.kt_a * m_eff)) * (v_rel - vn * n);
-        m -= (z2 * std::sqrt(c.kt_j * i_eff) * wn) * n;
-        m -= (z2 * std::sqrt(c.kn_i * i_eff)) * (w_rel - wn * n);
-      }
-      bs.out_force_a[k] = f;
-      bs.out_torque_a[k] = m + cross(arm_a, f);
-      bs.out_torque_b[k] = -m - cross(arm_b, f);
-    }
+    unsigned char* raw = bs.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(BondBatch) + 64);
+    BondBatch& b = *reinterpret_cast<BondBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    if (one_type && !damped)
+      bond_range<true, false>(context, b, lo, hi, breaks);
+    else if (one_type)
+      bond_range<true, true>(context, b, lo, hi, breaks);
+    else if (!damped)
+      bond_range<false, false>(context, b, lo, hi, breaks);
+    else
+      bond_range<false, true>(context, b, lo, hi, breaks);
   }
+  const std::int32_t* slot_of = s.slot_of_id.data();
   // Scatter per sphere over its bonds in bond order (the same sums whatever the thread count),
   // each thread writing only its own spheres. The per-sphere bond lists follow the slots, so
   // they are remade after a neighbour build (which permutes slots) or when bonds were added.

@@ -51,6 +51,16 @@ struct BondBreak {
   double tau = 0.0;            // Pa
 };
 
+// What bond_stage needs of one bond type, computed once a step so that its lanes divide by
+// nothing (bond.cpp).
+struct BondCoefficients {
+  double kn_a = 0.0, kt_a = 0.0, kt_j = 0.0, kn_i = 0.0;  // N/m, N/m, N m/rad, N m/rad
+  double inv_area = 0.0, r_over_i = 0.0, r_over_j = 0.0;  // 1/m^2, 1/m^3, 1/m^3
+  double inv_sigma_c = 0.0, inv_tau_c = 0.0;               // 1/Pa
+  // Damping: 2 zeta sqrt(k) of each component; times sqrt(m_eff) (or sqrt(i_eff)) the dashpot.
+  double damp_n = 0.0, damp_t = 0.0, damp_twist = 0.0, damp_bend = 0.0;  // sqrt(N/m), sqrt(N/m), sqrt(N m), sqrt(N m)
+};
+
 // The bonds of a State (structure of arrays). Index = stable bond id.
 struct BondState {
   std::vector<std::int64_t> sphere_a, sphere_b;  // (nbond) stable sphere ids
@@ -72,6 +82,8 @@ struct BondState {
   // Scratch of bond_stage (not part of a checkpoint): per-bond results before the scatter.
   std::vector<Vec3> out_force_a, out_torque_a, out_torque_b;  // N, N m, N m
   std::vector<std::vector<BondBreak>> thread_breaks;
+  std::vector<BondCoefficients> coefficients;  // (bond types)
+  std::vector<unsigned char> batch_storage;    // one aligned lane batch per thread (bond.cpp)
   // Bonds of each sphere slot (compressed rows of 2 * bond + side, side 1 for sphere b), for
   // the per-sphere scatter; valid while neighbours.builds and the bond count are as recorded.
   std::vector<std::int32_t> by_slot_start;
