@@ -317,6 +317,82 @@ struct BondContext {
   double dt;
 };
 
+// The bond state's arrays, as the batch's copies in and out see them.
+struct BondArrays {
+  double* force_n;
+  Vec3* force_t;
+  double* moment_n;
+  Vec3* moment_t;
+  Vec3* axis;
+  double* utilisation;
+  Vec3 *out_force_a, *out_torque_a, *out_torque_b;
+};
+
+// Copies the stored state of the lanes [0, nb) in. kDense: the lanes hold the bonds
+// b.bond[0] + l (no broken bond among them, the usual case), so the copy is a contiguous
+// transpose that the compiler vectorises, where otherwise it goes lane by lane.
+template <bool kDense>
+void load_bond_state(BondBatch& b, int nb, const BondArrays& s) {
+  const std::int64_t k0 = b.bond[0];
+#pragma GCC ivdep
+  for (int l = 0; l < nb; ++l) {
+    const std::int64_t k = kDense ? k0 + l : b.bond[l];
+    b.fn[l] = s.force_n[k];
+    b.ftx[l] = s.force_t[k].x;
+    b.fty[l] = s.force_t[k].y;
+    b.ftz[l] = s.force_t[k].z;
+    b.mn[l] = s.moment_n[k];
+    b.mtx[l] = s.moment_t[k].x;
+    b.mty[l] = s.moment_t[k].y;
+    b.mtz[l] = s.moment_t[k].z;
+    b.nx[l] = s.axis[k].x;
+    b.ny[l] = s.axis[k].y;
+    b.nz[l] = s.axis[k].z;
+  }
+}
+
+// Stores the new state and per-bond loads of the lanes [0, nb) (a lane that broke is reset
+// afterwards). (Restrict pointers, the Vec3 arrays as doubles: through the struct, the
+// compiler checked every pair of arrays for overlap and kept the scalar loop.)
+template <bool kDense>
+void store_bond_state(const BondBatch& b, int nb, const BondArrays& s) {
+  const std::int64_t k0 = b.bond[0];
+  double* __restrict fn = s.force_n;
+  double* __restrict ft = &s.force_t[0].x;
+  double* __restrict mn = s.moment_n;
+  double* __restrict mt = &s.moment_t[0].x;
+  double* __restrict axis = &s.axis[0].x;
+  double* __restrict util = s.utilisation;
+  double* __restrict fa = &s.out_force_a[0].x;
+  double* __restrict ta = &s.out_torque_a[0].x;
+  double* __restrict tb = &s.out_torque_b[0].x;
+#pragma GCC ivdep
+  for (int l = 0; l < nb; ++l) {
+    const std::int64_t k = kDense ? k0 + l : b.bond[l];
+    fn[k] = b.fn[l];
+    ft[3 * k] = b.ftx[l];
+    ft[3 * k + 1] = b.fty[l];
+    ft[3 * k + 2] = b.ftz[l];
+    mn[k] = b.mn[l];
+    mt[3 * k] = b.mtx[l];
+    mt[3 * k + 1] = b.mty[l];
+    mt[3 * k + 2] = b.mtz[l];
+    axis[3 * k] = b.nx[l];
+    axis[3 * k + 1] = b.ny[l];
+    axis[3 * k + 2] = b.nz[l];
+    util[k] = b.ratio_n[l] < b.ratio_t[l] ? b.ratio_t[l] : b.ratio_n[l];  // std::max
+    fa[3 * k] = b.fx[l];
+    fa[3 * k + 1] = b.fy[l];
+    fa[3 * k + 2] = b.fz[l];
+    ta[3 * k] = b.tax[l];
+    ta[3 * k + 1] = b.tay[l];
+    ta[3 * k + 2] = b.taz[l];
+    tb[3 * k] = b.tbx[l];
+    tb[3 * k + 1] = b.tby[l];
+    tb[3 * k + 2] = b.tbz[l];
+  }
+}
+
 // Fills the lanes [0, nb) hold only their bond and slots so far: gathers the rest, runs the
 // lanes, stores the new state and per-bond loads, and breaks the lanes over a criterion.
 template <bool kOneType, bool kDamped>
@@ -327,8 +403,9 @@ template <bool kOneType, bool kDamped>
   const Vec3* v = s.velocity.data();
   const Vec3* w = s.omega.data();
   const double* r = s.radius.data();
+  const double* inv_mass = s.inv_mass.data();
+  const std::int32_t* type = bs.type.data();
   for (int l = 0; l < nb; ++l) {
-    const std::int64_t k = b.bond[l];
     const std::int32_t ia = b.a[l], ib = b.b[l];
     const Vec3 d = x[ia] - x[ib], dv = v[ia] - v[ib];
     b.dx[l] = d.x;
@@ -344,19 +421,8 @@ template <bool kOneType, bool kDamped>
     b.wby[l] = w[ib].y;
     b.wbz[l] = w[ib].z;
     b.dr[l] = r[ia] - r[ib];
-    b.fn[l] = bs.force_n[k];
-    b.ftx[l] = bs.force_t[k].x;
-    b.fty[l] = bs.force_t[k].y;
-    b.ftz[l] = bs.force_t[k].z;
-    b.mn[l] = bs.moment_n[k];
-    b.mtx[l] = bs.moment_t[k].x;
-    b.mty[l] = bs.moment_t[k].y;
-    b.mtz[l] = bs.moment_t[k].z;
-    b.nx[l] = bs.axis[k].x;
-    b.ny[l] = bs.axis[k].y;
-    b.nz[l] = bs.axis[k].z;
     if constexpr (!kOneType) {
-      const BondCoefficients& p = c.coef[bs.type[k]];
+      const BondCoefficients& p = c.coef[type[b.bond[l]]];
       b.kn_a[l] = p.kn_a;
       b.kt_a[l] = p.kt_a;
       b.kt_j[l] = p.kt_j;
@@ -374,10 +440,18 @@ template <bool kOneType, bool kDamped>
       }
     }
     if constexpr (kDamped) {
-      b.inv_m_sum[l] = s.inv_mass[ia] + s.inv_mass[ib];
+      b.inv_m_sum[l] = inv_mass[ia] + inv_mass[ib];
       b.r_mean[l] = 0.5 * (r[ia] + r[ib]);
     }
   }
+  const BondArrays arrays{bs.force_n.data(),     bs.force_t.data(),    bs.moment_n.data(),
+                          bs.moment_t.data(),    bs.axis.data(),       bs.utilisation.data(),
+                          bs.out_force_a.data(), bs.out_torque_a.data(), bs.out_torque_b.data()};
+  const bool dense = b.bond[nb - 1] - b.bond[0] == nb - 1;  // the lanes' bonds increase
+  if (dense)
+    load_bond_state<true>(b, nb, arrays);
+  else
+    load_bond_state<false>(b, nb, arrays);
   // A short batch: the lanes beyond it repeat lane 0 (their results are not used).
   auto pad = [&](std::initializer_list<double*> lanes) {
     for (double* lane : lanes) std::fill(lane + nb, lane + kBondBatch, lane[0]);
@@ -391,43 +465,38 @@ template <bool kOneType, bool kDamped>
     if constexpr (kDamped) pad({b.inv_m_sum, b.r_mean});
   }
   bond_lanes<kOneType, kDamped>(b, c.one, c.dt);
+  if (dense)
+    store_bond_state<true>(b, nb, arrays);
+  else
+    store_bond_state<false>(b, nb, arrays);
+  // Breaks: rare, so found by a plain scan after the stores.
   for (int l = 0; l < nb; ++l) {
-    const std::int64_t k = b.bond[l];
     const double ratio_n = b.ratio_n[l], ratio_t = b.ratio_t[l];
-    bs.utilisation[k] = std::max(ratio_n, ratio_t);
-    const Vec3 n{b.nx[l], b.ny[l], b.nz[l]};
-    bs.axis[k] = n;
-    if (ratio_n > 1.0 || ratio_t > 1.0) [[unlikely]] {
-      const std::int32_t ia = b.a[l], ib = b.b[l];
-      const double dist = b.dist[l];
-      bs.broken[k] = 1;
-      bs.force_n[k] = bs.moment_n[k] = 0.0;
-      bs.force_t[k] = bs.moment_t[k] = Vec3{};
-      bs.born_overlap[k] = std::max(0.0, r[ia] + r[ib] - dist);
-      bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
-      BondBreak e;
-      e.time = s.time + c.dt;
-      e.position = x[ib] + (r[ib] + 0.5 * (dist - r[ia] - r[ib])) * n;
-      e.bond = k;
-      e.sphere_a = bs.sphere_a[k];
-      e.sphere_b = bs.sphere_b[k];
-      e.body_a = s.sphere_body[ia];
-      e.body_b = s.sphere_body[ib];
-      e.group_a = s.group_of_id[bs.sphere_a[k]];
-      e.group_b = s.group_of_id[bs.sphere_b[k]];
-      e.criterion = ratio_n >= ratio_t ? BreakCriterion::kTension : BreakCriterion::kShear;
-      e.sigma = b.sigma[l];
-      e.tau = b.tau[l];
-      breaks.push_back(e);
+    if (!(ratio_n > 1.0 || ratio_t > 1.0)) [[likely]]
       continue;
-    }
-    bs.force_n[k] = b.fn[l];
-    bs.force_t[k] = {b.ftx[l], b.fty[l], b.ftz[l]};
-    bs.moment_n[k] = b.mn[l];
-    bs.moment_t[k] = {b.mtx[l], b.mty[l], b.mtz[l]};
-    bs.out_force_a[k] = {b.fx[l], b.fy[l], b.fz[l]};
-    bs.out_torque_a[k] = {b.tax[l], b.tay[l], b.taz[l]};
-    bs.out_torque_b[k] = {b.tbx[l], b.tby[l], b.tbz[l]};
+    const std::int64_t k = b.bond[l];
+    const std::int32_t ia = b.a[l], ib = b.b[l];
+    const double dist = b.dist[l];
+    const Vec3 n = bs.axis[k];
+    bs.broken[k] = 1;
+    bs.force_n[k] = bs.moment_n[k] = 0.0;
+    bs.force_t[k] = bs.moment_t[k] = Vec3{};
+    bs.born_overlap[k] = std::max(0.0, r[ia] + r[ib] - dist);
+    bs.out_force_a[k] = bs.out_torque_a[k] = bs.out_torque_b[k] = Vec3{};
+    BondBreak e;
+    e.time = s.time + c.dt;
+    e.position = x[ib] + (r[ib] + 0.5 * (dist - r[ia] - r[ib])) * n;
+    e.bond = k;
+    e.sphere_a = bs.sphere_a[k];
+    e.sphere_b = bs.sphere_b[k];
+    e.body_a = s.sphere_body[ia];
+    e.body_b = s.sphere_body[ib];
+    e.group_a = s.group_of_id[bs.sphere_a[k]];
+    e.group_b = s.group_of_id[bs.sphere_b[k]];
+    e.criterion = ratio_n >= ratio_t ? BreakCriterion::kTension : BreakCriterion::kShear;
+    e.sigma = b.sigma[l];
+    e.tau = b.tau[l];
+    breaks.push_back(e);
   }
 }
 
