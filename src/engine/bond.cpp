@@ -393,8 +393,8 @@ void store_bond_state(const BondBatch& b, int nb, const BondArrays& s) {
   }
 }
 
-// Fills the lanes [0, nb) hold only their bond and slots so far: gathers the rest, runs the
-// lanes, stores the new state and per-bond loads, and breaks the lanes over a criterion.
+// One batch, whose lanes [0, nb) hold only their bond and slots so far: gathers the rest, runs
+// the lanes, stores the new state and per-bond loads, and breaks the lanes over a criterion.
 template <bool kOneType, bool kDamped>
 [[gnu::noinline]] void flush_bonds(const BondContext& c, BondBatch& b, int nb, std::vector<BondBreak>& breaks) {
   State& s = *c.state;
