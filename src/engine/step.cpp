@@ -289,8 +289,9 @@ void pair_stage_t(const Model& model, State& s) {
       const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
       const __m128i one = _mm_set1_epi8(1);
       for (std::int64_t i = lo; i < hi; ++i) {
+        // (No early exit for an empty row, nor for a chunk with no touching entry below: in a
+        // loose or flowing bed those tests mispredict often, and the work they skip is small.)
         const std::int32_t row_end = row[i + 1];
-        if (row[i] == row_end) continue;
         const __m512d xi = _mm512_set1_pd(place[i].position.x), yi = _mm512_set1_pd(place[i].position.y),
                       zi = _mm512_set1_pd(place[i].position.z), ri = _mm512_set1_pd(place[i].radius);
         const __m256i ivec = _mm256_set1_epi32(static_cast<std::int32_t>(i));
@@ -315,7 +316,6 @@ void pair_stage_t(const Model& model, State& s) {
             ended = static_cast<__mmask8>(ended & (ended - 1));
           }
           _mm_mask_storeu_epi8(touching + k, live, _mm_maskz_mov_epi8(now, one));
-          if (now == 0) continue;
           const __m256i kvec = _mm256_add_epi32(_mm256_set1_epi32(k), iota);
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + nb), _mm256_maskz_compress_epi32(now, kvec));
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nb), ivec);
