@@ -429,11 +429,13 @@ void build_neighbours(const Model& model, State& state) {
       state.wall_count[i] = 0;
   }
 
+  fill_entry_rows(nl, count);
   balance_pair_threads(nl, count, count > kParallelMinSpheres ? omp_get_max_threads() : 1);
   nl.build_position = state.position;
   state.mesh_build_pose = state.mesh_pose;
   state.mesh_drift = 0.0;
   ++nl.builds;
+  nl.entry_row_builds = nl.builds;  // filled above, for this build
 }
 
 void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team) {
@@ -459,6 +461,16 @@ void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team) {
     for (std::int32_t k = row[i]; k < row[i + 1]; ++k) w += kTouching * touching[k];
     acc += w;
   }
+}
+
+void fill_entry_rows(NeighbourList& nl, std::int64_t spheres) {
+  nl.entry_row.resize(nl.partner.size());
+  const std::int32_t* row = nl.row_start.data();
+  std::int32_t* out = nl.entry_row.data();
+#pragma omp parallel for schedule(static) if (spheres > kParallelMinSpheres)
+  for (std::int64_t i = 0; i < spheres; ++i)
+    for (std::int32_t k = row[i]; k < row[i + 1]; ++k) out[k] = static_cast<std::int32_t>(i);
+  nl.entry_row_builds = nl.builds;
 }
 
 }  // namespace wheatdem

@@ -29,6 +29,9 @@ void build_neighbours(const Model& model, State& state);
 // changed since (a resume on another thread count).
 void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team);
 
+// NeighbourList::entry_row from the rows (parallel over the spheres).
+void fill_entry_rows(NeighbourList& nl, std::int64_t spheres);
+
 // The skin used when Model::skin is 0: 10 % of the largest sphere diameter (0.3 mm for the
 // 1.5 mm spheres of the settle benchmark, the value LIGGGHTS and LAMMPS were timed with).
 double default_skin(const State& state);

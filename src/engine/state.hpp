@@ -65,6 +65,8 @@ struct NeighbourList {
   // cut at each build so that the threads' estimated work (list entries and touching pairs)
   // is equal. Part of the state: the order in which a slot's forces are summed follows it.
   std::vector<std::int64_t> thread_start;
+  std::vector<std::int32_t> entry_row;  // (npair): i of each pair, made at builds (not checkpointed)
+  std::int64_t entry_row_builds = -1;   // the build entry_row was made for
   std::vector<Vec3> build_position;     // (nsphere): positions at the last build, m
   double skin = 0.0;                    // m
   std::int64_t builds = 0;              // how many times the list was rebuilt

@@ -256,6 +256,11 @@ void pair_stage_t(const Model& model, State& s) {
       (team > 1 && s.step % kRebalanceSteps == 1))
     balance_pair_threads(nl, n, team);
   const std::int64_t* split = nl.thread_start.data();
+#ifdef WHEATDEM_AVX512_SELECTION
+  // The row (sphere i) of every list entry, for the selection's straight pass over the list;
+  // made at each build, and here after a resume (it is not in the checkpoint).
+  if (nl.entry_row_builds != nl.builds || nl.entry_row.size() != nl.partner.size()) fill_entry_rows(nl, n);
+#endif
 
 #pragma omp parallel num_threads(team) reduction(max : max_ratio)
   {
@@ -279,55 +284,57 @@ void pair_stage_t(const Model& model, State& s) {
     int nb = 0;
 #ifdef WHEATDEM_AVX512_SELECTION
     if constexpr (!kOffsets) {
-      // Eight entries of a row at a time: their partners' places gathered, the touching test
-      // as a mask, the touching flags rewritten, and the touching entries compressed into the
-      // next lanes (in list order, so a row's pairs stay together for the flush). Compressed
-      // in registers and stored whole: Zen 4 compresses to memory slowly. A batch is flushed
-      // once fewer than 8 lanes are left, so a whole-vector store always fits.
+      // Eight list entries at a time, straight through the thread's part of the list (rows
+      // are 2-4 entries long, so chunks of one row left most lanes idle): both spheres'
+      // places gathered, the touching test as a mask, the touching flags rewritten, and the
+      // touching entries compressed into the next lanes (in list order, so a row's pairs stay
+      // together for the flush). Compressed in registers and stored whole: Zen 4 compresses
+      // to memory slowly. A batch is flushed once fewer than 8 lanes are left, so a
+      // whole-vector store always fits. No test skips a chunk without a touching entry: in a
+      // loose or flowing bed it mispredicts often, and the work it would skip is small.
       const double* base = reinterpret_cast<const double*>(place);
       static_assert(sizeof(SpherePlace) == 4 * sizeof(double), "gathers index places as 4 doubles");
+      const std::int32_t* entry_row = nl.entry_row.data();
       const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
       const __m128i one = _mm_set1_epi8(1);
-      for (std::int64_t i = lo; i < hi; ++i) {
-        // (No early exit for an empty row, nor for a chunk with no touching entry below: in a
-        // loose or flowing bed those tests mispredict often, and the work they skip is small.)
-        const std::int32_t row_end = row[i + 1];
-        const __m512d xi = _mm512_set1_pd(place[i].position.x), yi = _mm512_set1_pd(place[i].position.y),
-                      zi = _mm512_set1_pd(place[i].position.z), ri = _mm512_set1_pd(place[i].radius);
-        const __m256i ivec = _mm256_set1_epi32(static_cast<std::int32_t>(i));
-        for (std::int32_t k = row[i]; k < row_end; k += 8) {
-          const int left = row_end - k;
-          const __mmask8 live = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
-          const __m256i j = _mm256_maskz_loadu_epi32(live, partner + k);
-          const __m256i at = _mm256_slli_epi32(j, 2);  // index of place[j] in doubles
-          const __m512d zero = _mm512_setzero_pd();
-          const __m512d px = _mm512_mask_i32gather_pd(zero, live, at, base + 0, 8);
-          const __m512d py = _mm512_mask_i32gather_pd(zero, live, at, base + 1, 8);
-          const __m512d pz = _mm512_mask_i32gather_pd(zero, live, at, base + 2, 8);
-          const __m512d pr = _mm512_mask_i32gather_pd(zero, live, at, base + 3, 8);
-          const __m512d dx = _mm512_sub_pd(xi, px), dy = _mm512_sub_pd(yi, py), dz = _mm512_sub_pd(zi, pz);
-          const __m512d rsum = _mm512_add_pd(ri, pr);
-          const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
-          const __mmask8 now = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
-          const __m128i was_bytes = _mm_maskz_loadu_epi8(live, touching + k);
-          __mmask8 ended = static_cast<__mmask8>(_mm_test_epi8_mask(was_bytes, was_bytes) & ~now & live);
-          while (ended) {  // a contact ended: rare
-            hist[k + __builtin_ctz(ended)] = ContactHistory{};
-            ended = static_cast<__mmask8>(ended & (ended - 1));
-          }
-          _mm_mask_storeu_epi8(touching + k, live, _mm_maskz_mov_epi8(now, one));
-          const __m256i kvec = _mm256_add_epi32(_mm256_set1_epi32(k), iota);
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + nb), _mm256_maskz_compress_epi32(now, kvec));
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nb), ivec);
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + nb), _mm256_maskz_compress_epi32(now, j));
-          _mm512_storeu_pd(b.dx + nb, _mm512_maskz_compress_pd(now, dx));
-          _mm512_storeu_pd(b.dy + nb, _mm512_maskz_compress_pd(now, dy));
-          _mm512_storeu_pd(b.dz + nb, _mm512_maskz_compress_pd(now, dz));
-          nb += __builtin_popcount(static_cast<unsigned>(now));
-          if (nb > kBatch - 8) {
-            max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
-            nb = 0;
-          }
+      const __m512d zero = _mm512_setzero_pd();
+      const std::int32_t k_end = row[hi];
+      for (std::int32_t k = row[lo]; k < k_end; k += 8) {
+        const int left = k_end - k;
+        const __mmask8 live = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+        const __m256i j = _mm256_maskz_loadu_epi32(live, partner + k);
+        const __m256i iv = _mm256_maskz_loadu_epi32(live, entry_row + k);
+        const __m256i at = _mm256_slli_epi32(j, 2), ai = _mm256_slli_epi32(iv, 2);  // indices in doubles
+        const __m512d xi = _mm512_mask_i32gather_pd(zero, live, ai, base + 0, 8);
+        const __m512d yi = _mm512_mask_i32gather_pd(zero, live, ai, base + 1, 8);
+        const __m512d zi = _mm512_mask_i32gather_pd(zero, live, ai, base + 2, 8);
+        const __m512d ri = _mm512_mask_i32gather_pd(zero, live, ai, base + 3, 8);
+        const __m512d px = _mm512_mask_i32gather_pd(zero, live, at, base + 0, 8);
+        const __m512d py = _mm512_mask_i32gather_pd(zero, live, at, base + 1, 8);
+        const __m512d pz = _mm512_mask_i32gather_pd(zero, live, at, base + 2, 8);
+        const __m512d pr = _mm512_mask_i32gather_pd(zero, live, at, base + 3, 8);
+        const __m512d dx = _mm512_sub_pd(xi, px), dy = _mm512_sub_pd(yi, py), dz = _mm512_sub_pd(zi, pz);
+        const __m512d rsum = _mm512_add_pd(ri, pr);
+        const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
+        const __mmask8 now = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
+        const __m128i was_bytes = _mm_maskz_loadu_epi8(live, touching + k);
+        __mmask8 ended = static_cast<__mmask8>(_mm_test_epi8_mask(was_bytes, was_bytes) & ~now & live);
+        while (ended) {  // a contact ended: rare
+          hist[k + __builtin_ctz(ended)] = ContactHistory{};
+          ended = static_cast<__mmask8>(ended & (ended - 1));
+        }
+        _mm_mask_storeu_epi8(touching + k, live, _mm_maskz_mov_epi8(now, one));
+        const __m256i kvec = _mm256_add_epi32(_mm256_set1_epi32(k), iota);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + nb), _mm256_maskz_compress_epi32(now, kvec));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nb), _mm256_maskz_compress_epi32(now, iv));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + nb), _mm256_maskz_compress_epi32(now, j));
+        _mm512_storeu_pd(b.dx + nb, _mm512_maskz_compress_pd(now, dx));
+        _mm512_storeu_pd(b.dy + nb, _mm512_maskz_compress_pd(now, dy));
+        _mm512_storeu_pd(b.dz + nb, _mm512_maskz_compress_pd(now, dz));
+        nb += __builtin_popcount(static_cast<unsigned>(now));
+        if (nb > kBatch - 8) {
+          max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
+          nb = 0;
         }
       }
       if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
