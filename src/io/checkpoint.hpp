@@ -4,7 +4,7 @@
 // their stored forces, broken flags and break log, loads, time and step; scratch buffers and
 // derived caches (mesh grids) are rebuilt.
 //
-// Format (little-endian): the 16-byte magic "wheatdem-ckpt-02", then for every field in a
+// Format (little-endian): the 16-byte magic "wheatdem-ckpt-03", then for every field in a
 // fixed order: name length (u32), name, element size (u64), element count (u64), raw bytes.
 // A field whose name or element size does not match is an error: a file from a different
 // build of the State is refused, never misread.
