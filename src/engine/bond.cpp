@@ -535,10 +535,9 @@ void bond_stage(const Model& model, State& s) {
   bs.out_force_a.resize(static_cast<std::size_t>(nb));
   bs.out_torque_a.resize(static_cast<std::size_t>(nb));
   bs.out_torque_b.resize(static_cast<std::size_t>(nb));
-  const int team = nb > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  const int team = thread_team(nb);
   if (static_cast<int>(bs.thread_breaks.size()) < team) bs.thread_breaks.resize(static_cast<std::size_t>(team));
-  if (bs.batch_storage.size() < static_cast<std::size_t>(team) * (sizeof(BondBatch) + 64))
-    bs.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(BondBatch) + 64));
+  reserve_batches<BondBatch>(bs.batch_storage, team);
   // What the lanes need of each bond type, without divisions in the loop (kept in the state's
   // scratch: no allocation after the first step).
   bs.coefficients.resize(model.bond_types.size());
@@ -571,8 +570,7 @@ void bond_stage(const Model& model, State& s) {
     std::vector<BondBreak>& breaks = bs.thread_breaks[static_cast<std::size_t>(t)];
     breaks.clear();
     const std::int64_t lo = nb * t / nt, hi = nb * (t + 1) / nt;
-    unsigned char* raw = bs.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(BondBatch) + 64);
-    BondBatch& b = *reinterpret_cast<BondBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    BondBatch& b = thread_batch<BondBatch>(bs.batch_storage, t);
     if (one_type && !damped)
       bond_range<true, false>(context, b, lo, hi, breaks);
     else if (one_type)

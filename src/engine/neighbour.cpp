@@ -430,7 +430,7 @@ void build_neighbours(const Model& model, State& state) {
   }
 
   fill_entry_rows(nl, count);
-  balance_pair_threads(nl, count, count > kParallelMinSpheres ? omp_get_max_threads() : 1);
+  balance_pair_threads(nl, count, thread_team(count));
   nl.build_position = state.position;
   state.mesh_build_pose = state.mesh_pose;
   state.mesh_drift = 0.0;

@@ -243,10 +243,9 @@ void pair_stage_t(const Model& model, State& s) {
                             torque,
                             normal_force_floor(model.contact),
                             model.dt};
-  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  const int team = thread_team(n);
   if (static_cast<int>(nl.deferred.size()) < team) nl.deferred.resize(static_cast<std::size_t>(team));
-  if (static_cast<int>(nl.batch_storage.size()) < team * static_cast<int>(sizeof(PairBatch) + 64))
-    nl.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(PairBatch) + 64));
+  reserve_batches<PairBatch>(nl.batch_storage, team);
   double max_ratio = 0.0;
   // Re-cut every kRebalanceSteps too, starting at step 1 (the first list is built before any
   // pair has been found touching): a list built before the bed settled can last thousands of
@@ -269,8 +268,7 @@ void pair_stage_t(const Model& model, State& s) {
     const std::int64_t lo = nt == team ? split[t] : n * t / nt, hi = nt == team ? split[t + 1] : n * (t + 1) / nt;
     std::vector<DeferredPairForce>& deferred = nl.deferred[static_cast<std::size_t>(t)];
     deferred.clear();
-    unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(t) * (sizeof(PairBatch) + 64);
-    PairBatch& b = *reinterpret_cast<PairBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    PairBatch& b = thread_batch<PairBatch>(nl.batch_storage, t);
     if (!seeded) {
       for (std::int64_t i = lo; i < hi; ++i) {
         force[i] = m[i] * g;
@@ -576,11 +574,9 @@ void plane_stage_t(const Model& model, State& s) {
   const Plane* planes = model.planes.data();
   const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
   const std::int32_t* active = s.wall_active.data();
-  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  const int team = thread_team(n);
   NeighbourList& nl = s.neighbours;  // its batch storage is free once the pair stage is done
-  if (nl.batch_storage.size() < static_cast<std::size_t>(team) * (sizeof(PlaneBatch) + 64))
-    nl.batch_storage.resize(static_cast<std::size_t>(team) * (sizeof(PlaneBatch) + 64));
-  const std::size_t stride = nl.batch_storage.size() / static_cast<std::size_t>(team);
+  reserve_batches<PlaneBatch>(nl.batch_storage, team);
   const double fn_floor = normal_force_floor(model.contact), dt = model.dt;
   const Vec3* x = s.position.data();
   const Vec3* v = s.velocity.data();
@@ -596,8 +592,7 @@ void plane_stage_t(const Model& model, State& s) {
   if (!s.mesh_load.empty()) s.mesh_load.clear();
 #pragma omp parallel num_threads(team) reduction(+ : overflow)
   {
-    unsigned char* raw = nl.batch_storage.data() + static_cast<std::size_t>(omp_get_thread_num()) * stride;
-    PlaneBatch& b = *reinterpret_cast<PlaneBatch*>(raw + (64 - reinterpret_cast<std::uintptr_t>(raw) % 64) % 64);
+    PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, omp_get_thread_num());
     int nb = 0;
     auto flush = [&] {
       plane_batch<kRolling>(b, nb, fn_floor, dt);
@@ -717,7 +712,7 @@ void wall_stage(const Model& model, State& s) {
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
   const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
-  const int team = n > kParallelMinSpheres ? omp_get_max_threads() : 1;
+  const int team = thread_team(n);
   if (s.mesh_load.size() != nmesh) s.mesh_load.assign(nmesh, MeshLoad{});
   if (s.mesh_load_partial.size() < static_cast<std::size_t>(team) * nmesh)
     s.mesh_load_partial.resize(static_cast<std::size_t>(team) * nmesh);
