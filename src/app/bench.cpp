@@ -43,6 +43,21 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// `warm` untimed steps, then `timed` steps on the clock; fills r's timing, size, contacts at
+// the end and list builds during the timed window.
+void time_window(const Model& model, State& s, std::int64_t warm, std::int64_t timed, BenchResult& r) {
+  run_steps(model, s, warm);
+  const std::int64_t builds0 = s.neighbours.builds;
+  const auto t0 = std::chrono::steady_clock::now();
+  run_steps(model, s, timed);
+  r.wall_seconds = seconds_since(t0);
+  r.spheres = static_cast<std::int64_t>(s.sphere_count());
+  r.timed_steps = timed;
+  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(timed) / r.wall_seconds;
+  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
+  r.neighbour_builds = s.neighbours.builds - builds0;
+}
+
 }  // namespace
 
 namespace {
@@ -59,16 +74,7 @@ BenchResult run_built(const BenchOptions& o, const Model& model, State s) {
   fmt::print("{}: {} spheres, {} bodies, {} bonds; {} untimed + {} timed steps at dt = {} s\n", o.problem,
              s.sphere_count(), s.bodies.count(), s.bonds.count(), warm, timed, model.dt);
   std::fflush(stdout);
-  run_steps(model, s, warm);
-  const std::int64_t builds0 = s.neighbours.builds;
-  const auto t0 = std::chrono::steady_clock::now();
-  run_steps(model, s, timed);
-  r.wall_seconds = seconds_since(t0);
-  r.spheres = static_cast<std::int64_t>(s.sphere_count());
-  r.timed_steps = timed;
-  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(timed) / r.wall_seconds;
-  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
-  r.neighbour_builds = s.neighbours.builds - builds0;
+  time_window(model, s, warm, timed, r);
   fmt::print("{}: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} bonds_broken={} "
              "ke={:.3e} J\n",
              o.problem, r.threads, timed, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
@@ -119,16 +125,7 @@ BenchResult run_drum(const BenchOptions& o) {
              model.meshes[0].triangles.size(), o.mesh_file.empty() ? " (built in)" : " from " + o.mesh_file,
              o.warm_steps, o.timed_steps, model.dt);
   std::fflush(stdout);
-  run_steps(model, s, o.warm_steps);
-  const std::int64_t builds0 = s.neighbours.builds;
-  const auto t0 = std::chrono::steady_clock::now();
-  run_steps(model, s, o.timed_steps);
-  r.wall_seconds = seconds_since(t0);
-  r.spheres = static_cast<std::int64_t>(s.sphere_count());
-  r.timed_steps = o.timed_steps;
-  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(r.timed_steps) / r.wall_seconds;
-  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
-  r.neighbour_builds = s.neighbours.builds - builds0;
+  time_window(model, s, o.warm_steps, o.timed_steps, r);
   const MeshLoad load = s.mesh_load.empty() ? MeshLoad{} : s.mesh_load[0];
   fmt::print("drum: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} ke={:.3e} J "
              "drum_torque_y={:.4g} N m overflow={}\n",
@@ -174,16 +171,7 @@ BenchResult run_bench(const BenchOptions& o) {
     fmt::print("settle: {} spheres read from {}\n", s.sphere_count(), o.from_file);
   }
   const Model model = settle_model(dt);
-  run_steps(model, s, o.warm_steps);
-  const std::int64_t builds0 = s.neighbours.builds;
-  const auto t0 = std::chrono::steady_clock::now();
-  run_steps(model, s, o.timed_steps);
-  r.wall_seconds = seconds_since(t0);
-  r.spheres = static_cast<std::int64_t>(s.sphere_count());
-  r.timed_steps = o.timed_steps;
-  r.sphere_steps_per_s = static_cast<double>(r.spheres) * static_cast<double>(r.timed_steps) / r.wall_seconds;
-  r.contacts = sphere_contact_count(s) + wall_contact_count(s);
-  r.neighbour_builds = s.neighbours.builds - builds0;
+  time_window(model, s, o.warm_steps, o.timed_steps, r);
   fmt::print("settle: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} ke={:.3e} J\n",
              r.threads, r.timed_steps, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
              r.neighbour_builds, translational_kinetic_energy(s));
