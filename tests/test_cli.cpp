@@ -214,6 +214,10 @@ TEST_F(Cli, BondedGrainsExampleHoldsTogether) {
   EXPECT_TRUE(fs::exists(dir / "res" / "breaks.csv"));
   EXPECT_TRUE(fs::exists(dir / "res" / "frames" / "bonds_00000.vtp"));
   EXPECT_NE(r.output.find("bond spring period"), std::string::npos) << r.output;
+  // The timing breakdown names the bond stage, which this run has.
+  const auto stages = summary.find("\"stage_seconds\"");
+  ASSERT_NE(stages, std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"bonds\": {", stages), std::string::npos) << summary;
 }
 
 // The bonded benchmarks run and report their figure (short windows: this checks the path).
@@ -245,6 +249,11 @@ TEST_F(Cli, BenchPrintsSphereStepsPerSecond) {
   const auto at = r.output.rfind("sphere_steps_per_s=");
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_GT(std::stod(r.output.substr(at + 19)), 0.0);
+  // The timing breakdown comes before the figure, the pair stage in it.
+  const auto table = r.output.find("time per stage over");
+  ASSERT_NE(table, std::string::npos) << r.output;
+  EXPECT_LT(table, at);
+  EXPECT_NE(r.output.find("  pairs ", table), std::string::npos) << r.output;
   EXPECT_EQ(run_cli("bench nosuch", dir).exit_code, 2);
 }
 

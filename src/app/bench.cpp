@@ -15,6 +15,7 @@
 #include "engine/state.hpp"
 #include "engine/step.hpp"
 #include "app/problems.hpp"
+#include "app/stage_report.hpp"
 #include "io/stl.hpp"
 
 namespace wheatdem::app {
@@ -47,6 +48,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // the end and list builds during the timed window.
 void time_window(const Model& model, State& s, std::int64_t warm, std::int64_t timed, BenchResult& r) {
   run_steps(model, s, warm);
+  s.stage_times.reset();
   const std::int64_t builds0 = s.neighbours.builds;
   const auto t0 = std::chrono::steady_clock::now();
   run_steps(model, s, timed);
@@ -79,6 +81,7 @@ BenchResult run_built(const BenchOptions& o, const Model& model, State s) {
              "ke={:.3e} J\n",
              o.problem, r.threads, timed, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
              r.neighbour_builds, s.bonds.broken_count, translational_kinetic_energy(s));
+  fmt::print("{}", stage_table(s.stage_times, r.wall_seconds));
   fmt::print("sphere_steps_per_s={:.6g}\n", r.sphere_steps_per_s);
   return r;
 }
@@ -131,6 +134,7 @@ BenchResult run_drum(const BenchOptions& o) {
              "drum_torque_y={:.4g} N m overflow={}\n",
              r.threads, r.timed_steps, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
              r.neighbour_builds, translational_kinetic_energy(s), load.torque.y, s.status.wall_slots_overflow);
+  fmt::print("{}", stage_table(s.stage_times, r.wall_seconds));
   fmt::print("sphere_steps_per_s={:.6g}\n", r.sphere_steps_per_s);
   return r;
 }
@@ -175,6 +179,7 @@ BenchResult run_bench(const BenchOptions& o) {
   fmt::print("settle: threads={} steps={} wall={:.3f} s contacts={} (sphere {} + wall {}) list_builds={} ke={:.3e} J\n",
              r.threads, r.timed_steps, r.wall_seconds, r.contacts, sphere_contact_count(s), wall_contact_count(s),
              r.neighbour_builds, translational_kinetic_energy(s));
+  fmt::print("{}", stage_table(s.stage_times, r.wall_seconds));
   fmt::print("sphere_steps_per_s={:.6g}\n", r.sphere_steps_per_s);
   return r;
 }

@@ -17,6 +17,7 @@
 #include "app/peaks.hpp"
 #include "engine/kinematics.hpp"
 #include "app/sensors.hpp"
+#include "app/stage_report.hpp"
 #include "engine/step.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv.hpp"
@@ -175,6 +176,7 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   if (!sensed.empty()) record_forces(state.step, false);
   const bool tty = isatty(fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
+  state.stage_times.reset();  // the breakdown covers the stepping loop, not the set-up
   auto last_progress = t0;
   std::size_t next_formation = 0;
   std::vector<io::BondFormation> formations = sc.bond_formations;
@@ -272,6 +274,8 @@ RunReport run_scenario(io::Scenario& sc, const RunOptions& options) {
   summary["wall_time_s"] = report.wall_seconds;
   summary["sphere_steps_per_s"] = report.sphere_steps_per_s;
   summary["threads"] = static_cast<std::int64_t>(omp_get_max_threads());
+  // Where the wall time went (engine/stage_times.hpp); "other" is outputs, machines and checkpoints.
+  summary["stage_seconds"] = stage_json(state.stage_times, report.wall_seconds);
   io::Json fin = io::Json::object();
   fin["kinetic_energy_J"] = translational_kinetic_energy(state);
   fin["rotational_energy_J"] = rotational_kinetic_energy(state);

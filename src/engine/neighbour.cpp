@@ -430,7 +430,7 @@ void build_neighbours(const Model& model, State& state) {
   }
 
   fill_entry_rows(nl, count);
-  balance_pair_threads(nl, count, thread_team(count));
+  balance_threads(nl, count, thread_team(count), state.wall_active, !model.meshes.empty());
   nl.build_position = state.position;
   state.mesh_build_pose = state.mesh_pose;
   state.mesh_drift = 0.0;
@@ -438,27 +438,37 @@ void build_neighbours(const Model& model, State& state) {
   nl.entry_row_builds = nl.builds;  // filled above, for this build
 }
 
-void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team) {
-  // Relative costs, from callgrind on the settle bed (docs/performance.md): a list entry's
-  // selection ~45 instructions, a touching pair's fill, law and scatter ~200, a sphere's own
-  // set-up ~20. With slots cut by count, the thread holding the bottom of a settled bed had
-  // ~17 % more touching pairs than the other and the other waited at the barrier.
-  constexpr std::int64_t kSphere = 2, kEntry = 5, kTouching = 20;
+void balance_threads(NeighbourList& nl, std::int64_t spheres, int team, const std::vector<std::int32_t>& wall_active,
+                     bool meshes) {
+  // Relative costs per step, in units of about 0.7 ns, timed one stage at a time on the
+  // settle and drum benchmarks with one thread (docs/performance.md): a sphere's drift ~10 ns,
+  // a list entry's selection ~3.4 ns, a touching pair's fill, law and scatter ~18 ns, a
+  // wall-active sphere's contacts ~33 ns with planes and ~85 ns with a mesh. With slots cut
+  // by count, the thread holding the bottom of a settled bed had ~17 % more touching pairs
+  // than the other and the other waited at the barrier.
+  constexpr std::int64_t kSphere = 15, kEntry = 5, kTouching = 27;
+  const std::int64_t k_wall = meshes ? 125 : 50;
   nl.thread_start.assign(static_cast<std::size_t>(team) + 1, spheres);
   nl.thread_start[0] = 0;
   if (team <= 1 || spheres == 0) return;
   const std::int32_t* row = nl.row_start.data();
   const std::uint8_t* touching = nl.touching.data();
+  // wall_active is in ascending slot order (build_neighbours makes it so).
+  const std::int64_t nwall = static_cast<std::int64_t>(wall_active.size());
   std::int64_t total = 0;
   for (std::int64_t k = 0; k < row[spheres]; ++k) total += touching[k];
-  total = total * kTouching + static_cast<std::int64_t>(row[spheres]) * kEntry + spheres * kSphere;
-  std::int64_t acc = 0;
+  total = total * kTouching + static_cast<std::int64_t>(row[spheres]) * kEntry + spheres * kSphere + nwall * k_wall;
+  std::int64_t acc = 0, next_wall = 0;
   int t = 1;
   for (std::int64_t i = 0; i < spheres && t < team; ++i) {
     // Slot i goes to the thread whose share the work before it falls in.
     while (t < team && acc >= total * t / team) nl.thread_start[static_cast<std::size_t>(t++)] = i;
     std::int64_t w = kSphere + kEntry * (row[i + 1] - row[i]);
     for (std::int32_t k = row[i]; k < row[i + 1]; ++k) w += kTouching * touching[k];
+    if (next_wall < nwall && wall_active[static_cast<std::size_t>(next_wall)] == i) {
+      w += k_wall;
+      ++next_wall;
+    }
     acc += w;
   }
 }

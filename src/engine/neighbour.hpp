@@ -23,11 +23,31 @@ double rebuild_displacement2(const State& state);
 // Rebuilds the sphere-pair list and the triangle candidates, re-ordering sphere storage.
 void build_neighbours(const Model& model, State& state);
 
-// Cuts the sphere slots into `team` ranges of equal estimated pair-stage work, from the list
-// and its touching flags as they are now: NeighbourList::thread_start. build_neighbours calls
-// it with the team the pair stage will use; the pair stage calls it only when the team has
-// changed since (a resume on another thread count).
-void balance_pair_threads(NeighbourList& nl, std::int64_t spheres, int team);
+// Cuts the sphere slots into `team` ranges of equal estimated work per step, from the list, its
+// touching flags and the wall-active spheres as they are now: NeighbourList::thread_start.
+// The work counted is each sphere's drift, its list entries, its touching pairs and, for a
+// sphere near a wall, its wall contacts (`meshes`: the model has triangle meshes, whose
+// contacts cost more than a plane's). build_neighbours calls it with the team the step will
+// use; the pair stage re-cuts every 1,000 steps and when the team has changed (a resume on
+// another thread count).
+void balance_threads(NeighbourList& nl, std::int64_t spheres, int team, const std::vector<std::int32_t>& wall_active,
+                     bool meshes);
+
+// The slots [lo, hi) that thread t of a team of nt owns in every per-sphere loop of a step (the
+// drift and kicks, the pair and the wall stage): NeighbourList::thread_start where it was cut
+// for this sphere count and team, else an even cut. One cut for all the loops keeps a sphere's
+// data in the caches of one core: on the benchmark machine a cache line last written by the
+// other core takes about 200 ns to fetch, and with a cut per loop a few thousand spheres
+// changed hands twice a step.
+struct SlotRange {
+  std::int64_t lo, hi;
+};
+inline SlotRange owned_slots(const NeighbourList& nl, std::int64_t n, int t, int nt) {
+  const std::vector<std::int64_t>& cut = nl.thread_start;
+  if (cut.size() == static_cast<std::size_t>(nt) + 1 && cut.front() == 0 && cut.back() == n)
+    return {cut[static_cast<std::size_t>(t)], cut[static_cast<std::size_t>(t) + 1]};
+  return {n * t / nt, n * (t + 1) / nt};
+}
 
 // NeighbourList::entry_row from the rows (parallel over the spheres).
 void fill_entry_rows(NeighbourList& nl, std::int64_t spheres);

@@ -11,6 +11,7 @@
 #include "engine/bond.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/machine_tally.hpp"
+#include "engine/stage_times.hpp"
 #include "math/vec3.hpp"
 
 namespace wheatdem {
@@ -21,7 +22,8 @@ struct ContactHistory {
   Vec3 roll_torque;   // epsd2 rolling spring torque, N m (unused by the constant-torque model)
 };
 
-// A pair force whose j lies in another thread's slots: applied after the parallel pair loop.
+// A pair force whose j lies in another thread's slots: applied by j's thread once every
+// thread has done its pairs.
 struct DeferredPairForce {
   std::int32_t j;
   Vec3 force_on_i;  // N (j receives the opposite)
@@ -61,9 +63,10 @@ struct NeighbourList {
   // and `place` and seeded the forces with gravity, so that the pair stage need not: valid
   // while both still match (a rebuild in between re-orders the slots).
   std::int64_t records_step = -1, records_builds = -1;
-  // (team + 1): the pair stage's thread t owns slots [thread_start[t], thread_start[t+1]),
-  // cut at each build so that the threads' estimated work (list entries and touching pairs)
-  // is equal. Part of the state: the order in which a slot's forces are summed follows it.
+  // (team + 1): thread t owns slots [thread_start[t], thread_start[t+1]) in every per-sphere
+  // loop of the step (owned_slots, neighbour.hpp), cut at each build so that the threads'
+  // estimated work (drift, list entries, touching pairs, wall contacts) is equal. Part of the
+  // state: the order in which a slot's forces are summed follows it.
   std::vector<std::int64_t> thread_start;
   std::vector<std::int32_t> entry_row;  // (npair): i of each pair, made at builds (not checkpointed)
   std::int64_t entry_row_builds = -1;   // the build entry_row was made for
@@ -162,6 +165,7 @@ struct State {
   std::int64_t step = 0;   // steps taken
   bool forces_ready = false;  // force/torque hold the forces of the current configuration
   StepStatus status;
+  StageTimes stage_times;  // where the wall-clock time went (stage_times.hpp); not checkpointed
 
   std::size_t sphere_count() const { return position.size(); }
 };

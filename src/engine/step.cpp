@@ -24,6 +24,14 @@
 namespace wheatdem {
 namespace {
 
+// Runs fn() and adds its wall-clock time to stage st of s's breakdown (stage_times.hpp).
+template <class Fn>
+void timed(State& s, Stage st, Fn&& fn) {
+  const double t0 = stage_clock();
+  fn();
+  s.stage_times.add_wall(st, stage_clock() - t0);
+}
+
 // Sphere-sphere contacts go through the contact law in batches of touching pairs: a scalar
 // pass gathers each pair's inputs into lane arrays, one vectorised loop applies the law to the
 // whole batch, and a scalar pass scatters forces and history back. Gathering once and running
@@ -253,8 +261,7 @@ void pair_stage_t(const Model& model, State& s) {
   constexpr std::int64_t kRebalanceSteps = 1000;
   if (nl.thread_start.size() != static_cast<std::size_t>(team) + 1 || nl.thread_start.back() != n ||
       (team > 1 && s.step % kRebalanceSteps == 1))
-    balance_pair_threads(nl, n, team);
-  const std::int64_t* split = nl.thread_start.data();
+    balance_threads(nl, n, team, s.wall_active, !model.meshes.empty());
 #ifdef WHEATDEM_AVX512_SELECTION
   // The row (sphere i) of every list entry, for the selection's straight pass over the list;
   // made at each build, and here after a resume (it is not in the checkpoint).
@@ -263,9 +270,10 @@ void pair_stage_t(const Model& model, State& s) {
 
 #pragma omp parallel num_threads(team) reduction(max : max_ratio)
   {
+    const double busy0 = stage_clock();
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    // The balanced cut of the last list build (a smaller team than asked: an even cut).
-    const std::int64_t lo = nt == team ? split[t] : n * t / nt, hi = nt == team ? split[t + 1] : n * (t + 1) / nt;
+    // The balanced cut (a smaller team than asked: an even cut).
+    const auto [lo, hi] = owned_slots(nl, n, t, nt);
     std::vector<DeferredPairForce>& deferred = nl.deferred[static_cast<std::size_t>(t)];
     deferred.clear();
     PairBatch& b = thread_batch<PairBatch>(nl.batch_storage, t);
@@ -375,12 +383,24 @@ void pair_stage_t(const Model& model, State& s) {
       }
       if (nb > 0) max_ratio = std::max(max_ratio, flush_batch<kRolling, kOffsets, kOnePair>(context, b, nb, hi, deferred));
     }
-  }
-  for (int t = 0; t < team; ++t)
-    for (const DeferredPairForce& d : nl.deferred[static_cast<std::size_t>(t)]) {
-      force[d.j] -= d.force_on_i;
-      torque[d.j] += d.torque_j;
+    // The forces queued for this thread's slots by the threads before it, applied by this
+    // thread (their lines stay in its core's caches), in thread order and queue order: for
+    // each slot the same order as applying all queues one after the other.
+    if (nt > 1) {
+      s.stage_times.add_busy(Stage::kPairs, t, nt, stage_clock() - busy0);
+#pragma omp barrier
+      const double busy1 = stage_clock();
+      for (int u = 0; u < t; ++u)
+        for (const DeferredPairForce& d : nl.deferred[static_cast<std::size_t>(u)])
+          if (d.j >= lo && d.j < hi) {
+            force[d.j] -= d.force_on_i;
+            torque[d.j] += d.torque_j;
+          }
+      s.stage_times.add_busy(Stage::kPairs, t, nt, stage_clock() - busy1);
+    } else {
+      s.stage_times.add_busy(Stage::kPairs, t, nt, stage_clock() - busy0);
     }
+  }
   s.status.max_overlap_ratio = std::max(s.status.max_overlap_ratio, max_ratio);
 }
 
@@ -399,6 +419,15 @@ void pair_stage(const Model& model, State& s) {
     case RollingModel::kEpsd2: return pair_stage_r<RollingModel::kEpsd2>(model, s);
     case RollingModel::kNone: return pair_stage_r<RollingModel::kNone>(model, s);
   }
+}
+
+// The entries [lo, hi) of State::wall_active (ascending slots) whose spheres thread t of nt
+// owns (owned_slots).
+SlotRange owned_active(const State& s, std::int64_t n, int t, int nt) {
+  const auto [lo, hi] = owned_slots(s.neighbours, n, t, nt);
+  const auto* first = s.wall_active.data();
+  const auto* last = first + s.wall_active.size();
+  return {std::lower_bound(first, last, lo) - first, std::lower_bound(first, last, hi) - first};
 }
 
 // One candidate wall contact of a sphere, before the double-push filter.
@@ -572,7 +601,6 @@ void plane_stage_t(const Model& model, State& s) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const int nplane = static_cast<int>(model.planes.size());
   const Plane* planes = model.planes.data();
-  const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
   const std::int32_t* active = s.wall_active.data();
   const int team = thread_team(n);
   NeighbourList& nl = s.neighbours;  // its batch storage is free once the pair stage is done
@@ -592,7 +620,9 @@ void plane_stage_t(const Model& model, State& s) {
   if (!s.mesh_load.empty()) s.mesh_load.clear();
 #pragma omp parallel num_threads(team) reduction(+ : overflow)
   {
+    const double busy0 = stage_clock();
     PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, omp_get_thread_num());
+    const auto [a_lo, a_hi] = owned_active(s, n, omp_get_thread_num(), omp_get_num_threads());
     int nb = 0;
     auto flush = [&] {
       plane_batch<kRolling>(b, nb, fn_floor, dt);
@@ -614,8 +644,7 @@ void plane_stage_t(const Model& model, State& s) {
       }
       nb = 0;
     };
-#pragma omp for schedule(static)
-    for (std::int64_t a = 0; a < nactive; ++a) {
+    for (std::int64_t a = a_lo; a < a_hi; ++a) {
       if (nb + kMaxWallContacts > kPlaneBatch) flush();
       const std::int32_t i = active[a];
       const Vec3 xi = x[i];
@@ -674,6 +703,7 @@ void plane_stage_t(const Model& model, State& s) {
       held[i] = static_cast<std::uint8_t>(fresh);
     }
     if (nb > 0) flush();
+    s.stage_times.add_busy(Stage::kWalls, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
   }
   s.status.wall_slots_overflow += overflow;
 }
@@ -711,7 +741,6 @@ void wall_stage(const Model& model, State& s) {
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
-  const std::int64_t nactive = static_cast<std::int64_t>(s.wall_active.size());
   const int team = thread_team(n);
   if (s.mesh_load.size() != nmesh) s.mesh_load.assign(nmesh, MeshLoad{});
   if (s.mesh_load_partial.size() < static_cast<std::size_t>(team) * nmesh)
@@ -721,9 +750,10 @@ void wall_stage(const Model& model, State& s) {
   const MeshPose* poses = s.mesh_pose.data();
 #pragma omp parallel num_threads(team) reduction(+ : overflow)
   {
+    const double busy0 = stage_clock();
     MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(omp_get_thread_num()) * nmesh;
-#pragma omp for schedule(static)
-    for (std::int64_t a = 0; a < nactive; ++a) {
+    const auto [a_lo, a_hi] = owned_active(s, n, omp_get_thread_num(), omp_get_num_threads());
+    for (std::int64_t a = a_lo; a < a_hi; ++a) {
       const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
       Vec3 f{}, t{};
       WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
@@ -800,6 +830,7 @@ void wall_stage(const Model& model, State& s) {
       s.force[i] += f;
       s.torque[i] += t;
     }
+    s.stage_times.add_busy(Stage::kWalls, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
   }
   for (std::size_t m = 0; m < nmesh; ++m) {
     MeshLoad sum{};
@@ -816,11 +847,16 @@ void wall_stage(const Model& model, State& s) {
 void kick(const Model& model, State& s) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double h = 0.5 * model.dt;
-#pragma omp parallel for schedule(static) if (n > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < n; ++i) {
-    s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
-    s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+  const double t0 = stage_clock();
+#pragma omp parallel if (n > kParallelMinSpheres)
+  {
+    const auto [lo, hi] = owned_slots(s.neighbours, n, omp_get_thread_num(), omp_get_num_threads());
+    for (std::int64_t i = lo; i < hi; ++i) {
+      s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
+      s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+    }
   }
+  s.stage_times.add_wall(Stage::kDrift, stage_clock() - t0);
 }
 
 // Returns whether some sphere is now further than sqrt(limit2) from where it was at the last
@@ -849,26 +885,31 @@ bool kick_drift(const Model& model, State& s, double limit2) {
   const Vec3 g = model.gravity;
   std::int64_t bad = 0;
   int moved = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if constexpr (kClosing) {
+#pragma omp parallel reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
+  {
+    const double busy0 = stage_clock();
+    const auto [lo, hi] = owned_slots(nl, n, omp_get_thread_num(), omp_get_num_threads());
+    for (std::int64_t i = lo; i < hi; ++i) {
+      if constexpr (kClosing) {
+        s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
+        s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+      }
       s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
       s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+      s.position[i] += dt * s.velocity[i];
+      const Vec3& p = s.position[i];
+      if (!std::isfinite(p.x + p.y + p.z)) ++bad;
+      // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
+      if (check && norm2(p - x0[i]) > limit2) moved = 1;
+      if constexpr (kSeed) {
+        const double ri = s.radius[i];
+        motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
+        place[i] = SpherePlace{p, ri};
+        s.force[i] = s.mass[i] * g;
+        s.torque[i] = Vec3{};
+      }
     }
-    s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
-    s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
-    s.position[i] += dt * s.velocity[i];
-    const Vec3& p = s.position[i];
-    if (!std::isfinite(p.x + p.y + p.z)) ++bad;
-    // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
-    if (check && norm2(p - x0[i]) > limit2) moved = 1;
-    if constexpr (kSeed) {
-      const double ri = s.radius[i];
-      motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
-      place[i] = SpherePlace{p, ri};
-      s.force[i] = s.mass[i] * g;
-      s.torque[i] = Vec3{};
-    }
+    s.stage_times.add_busy(Stage::kDrift, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
   }
   s.status.nan_spheres = bad;
   if constexpr (kSeed) {
@@ -928,11 +969,11 @@ void load_stage(State& s) {
 // sums onto rigid bodies.
 void force_stages(const Model& model, State& s) {
   born_overlap_stage(s);
-  pair_stage(model, s);
-  wall_stage(model, s);
-  bond_stage(model, s);
+  timed(s, Stage::kPairs, [&] { pair_stage(model, s); });
+  timed(s, Stage::kWalls, [&] { wall_stage(model, s); });
+  if (s.bonds.count() > 0) timed(s, Stage::kBonds, [&] { bond_stage(model, s); });
   if (!s.loads.empty()) load_stage(s);
-  if (s.bodies.count() > 0) body_force_sum(model.gravity, s);
+  if (s.bodies.count() > 0) timed(s, Stage::kBodies, [&] { body_force_sum(model.gravity, s); });
 }
 
 }  // namespace
@@ -986,9 +1027,13 @@ void open_step(const Model& model, State& s) {
   // Body spheres are placed after the drift, so with bodies the list is checked apart.
   const bool bodies = s.bodies.count() > 0;
   const double limit2 = bodies ? -1.0 : rebuild_displacement2(s);
-  const bool moved = bodies ? kick_drift<kClosing, false>(model, s, limit2) : kick_drift<kClosing, true>(model, s, limit2);
-  if (bodies) body_kick_drift(model.dt, s);
-  if (bodies ? neighbour_list_stale(s) : (moved || limit2 < 0.0)) build_neighbours(model, s);
+  bool moved = false;
+  timed(s, Stage::kDrift, [&] {
+    moved = bodies ? kick_drift<kClosing, false>(model, s, limit2) : kick_drift<kClosing, true>(model, s, limit2);
+  });
+  if (bodies) timed(s, Stage::kBodies, [&] { body_kick_drift(model.dt, s); });
+  if (bodies ? neighbour_list_stale(s) : (moved || limit2 < 0.0))
+    timed(s, Stage::kNeighbours, [&] { build_neighbours(model, s); });
 }
 
 }  // namespace
@@ -998,7 +1043,7 @@ void step(const Model& model, State& s) {
   open_step<false>(model, s);
   force_stages(model, s);
   kick(model, s);
-  if (s.bodies.count() > 0) body_kick(model.dt, s);
+  if (s.bodies.count() > 0) timed(s, Stage::kBodies, [&] { body_kick(model.dt, s); });
   s.time += model.dt;
   ++s.step;
 }
