@@ -298,18 +298,23 @@ void build_neighbours(const Model& model, State& state) {
   const double* r = state.radius.data();
   const double skin = nl.skin;
   const std::int64_t count = static_cast<std::int64_t>(n);
+  // Only the cells at or after i's own in the sort order are visited: slots are sorted by cell
+  // index, so a cell before i's holds only slots below i, and the list keeps j > i. That is
+  // i's cell, the one after it in x, the three after it in y and the nine of the next layer in
+  // z: 14 of the 27 neighbour cells, in the order the 27 were visited in, so the rows come out
+  // the same.
   auto visit_row = [&](std::int64_t i, auto&& emit) {
     int ix, iy, iz;
     grid.coords(x[i], ix, iy, iz);
     const Vec3 xi = x[i];
     const double ri = r[i] + skin;
-    for (int dz = -1; dz <= 1; ++dz) {
+    for (int dz = 0; dz <= 1; ++dz) {
       const int cz = iz + dz;
-      if (cz < 0 || cz >= grid.nz) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
+      if (cz >= grid.nz) continue;
+      for (int dy = dz == 0 ? 0 : -1; dy <= 1; ++dy) {
         const int cy = iy + dy;
         if (cy < 0 || cy >= grid.ny) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
+        for (int dx = dz == 0 && dy == 0 ? 0 : -1; dx <= 1; ++dx) {
           const int cx = ix + dx;
           if (cx < 0 || cx >= grid.nx) continue;
           const std::int64_t c = grid.index(cx, cy, cz);
@@ -323,23 +328,37 @@ void build_neighbours(const Model& model, State& state) {
       }
     }
   };
+  // One pass: each thread lists its rows' partners into its own buffer, then copies them to
+  // their place once every thread's count is known (a count pass and a fill pass visited
+  // every row twice).
+  const int team = thread_team(count);
+  if (static_cast<int>(nl.build_scratch.size()) < team) nl.build_scratch.resize(static_cast<std::size_t>(team));
   nl.row_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < count; ++i) {
-    std::int32_t c = 0;
-    visit_row(i, [&](std::int32_t) { ++c; });
-    nl.row_start[static_cast<std::size_t>(i) + 1] = c;
+  std::vector<std::int64_t> chunk_start(static_cast<std::size_t>(team) + 1, 0);
+#pragma omp parallel num_threads(team)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::int64_t first = count * t / nt, last = count * (t + 1) / nt;
+    std::vector<std::int32_t>& mine = nl.build_scratch[static_cast<std::size_t>(t)];
+    mine.clear();
+    for (std::int64_t i = first; i < last; ++i) {
+      visit_row(i, [&](std::int32_t j) { mine.push_back(j); });
+      nl.row_start[static_cast<std::size_t>(i) + 1] = static_cast<std::int32_t>(mine.size());  // within the chunk
+    }
+    chunk_start[static_cast<std::size_t>(t) + 1] = static_cast<std::int64_t>(mine.size());
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int u = 0; u < nt; ++u) chunk_start[static_cast<std::size_t>(u) + 1] += chunk_start[static_cast<std::size_t>(u)];
+      nl.partner.resize(static_cast<std::size_t>(chunk_start[static_cast<std::size_t>(nt)]));
+    }  // (the single's barrier: partner is sized before the copies)
+    const std::int64_t base = chunk_start[static_cast<std::size_t>(t)];
+    for (std::int64_t i = first; i < last; ++i) nl.row_start[static_cast<std::size_t>(i) + 1] += static_cast<std::int32_t>(base);
+    std::copy(mine.begin(), mine.end(), nl.partner.begin() + base);
   }
-  for (std::size_t i = 1; i <= n; ++i) nl.row_start[i] += nl.row_start[i - 1];
   const std::size_t npair = static_cast<std::size_t>(nl.row_start[n]);
-  nl.partner.resize(npair);
   nl.history.assign(npair, ContactHistory{});
   nl.touching.assign(npair, 0);
-#pragma omp parallel for schedule(static) if (count > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < count; ++i) {
-    std::int32_t k = nl.row_start[static_cast<std::size_t>(i)];
-    visit_row(i, [&](std::int32_t j) { nl.partner[static_cast<std::size_t>(k++)] = j; });
-  }
 
   // 3. Carry contact history over from the old list (old slots are order[new slot]).
   if (old_n > 0) {
@@ -384,30 +403,35 @@ void build_neighbours(const Model& model, State& state) {
   tc.triangle.clear();
   if (!model.meshes.empty()) {
     if (state.mesh_grids.size() != model.meshes.size()) build_triangle_grids(model, state, std::max(reach, 1e-12));
-#pragma omp parallel if (count > kParallelMinSpheres)
+    // One pass, as the pairs above: (mesh, triangle) pairs into each thread's buffer.
+    std::fill(chunk_start.begin(), chunk_start.end(), 0);
+#pragma omp parallel num_threads(team)
     {
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+      const std::int64_t first = count * t / nt, last = count * (t + 1) / nt;
+      std::vector<std::int32_t>& mine = nl.build_scratch[static_cast<std::size_t>(t)];
+      mine.clear();
       std::vector<std::int32_t> seen;
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < count; ++i) {
-        std::int32_t c = 0;
-        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t, std::int32_t) { ++c; });
-        tc.row_start[static_cast<std::size_t>(i) + 1] = c;
-      }
-    }
-    for (std::size_t i = 1; i <= n; ++i) tc.row_start[i] += tc.row_start[i - 1];
-    tc.mesh.resize(static_cast<std::size_t>(tc.row_start[n]));
-    tc.triangle.resize(tc.mesh.size());
-#pragma omp parallel if (count > kParallelMinSpheres)
-    {
-      std::vector<std::int32_t> seen;
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < count; ++i) {
-        std::int32_t k = tc.row_start[static_cast<std::size_t>(i)];
-        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t m, std::int32_t t) {
-          tc.mesh[static_cast<std::size_t>(k)] = m;
-          tc.triangle[static_cast<std::size_t>(k)] = t;
-          ++k;
+      for (std::int64_t i = first; i < last; ++i) {
+        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t m, std::int32_t tri) {
+          mine.push_back(m);
+          mine.push_back(tri);
         });
+        tc.row_start[static_cast<std::size_t>(i) + 1] = static_cast<std::int32_t>(mine.size() / 2);
+      }
+      chunk_start[static_cast<std::size_t>(t) + 1] = static_cast<std::int64_t>(mine.size() / 2);
+#pragma omp barrier
+#pragma omp single
+      {
+        for (int u = 0; u < nt; ++u) chunk_start[static_cast<std::size_t>(u) + 1] += chunk_start[static_cast<std::size_t>(u)];
+        tc.mesh.resize(static_cast<std::size_t>(chunk_start[static_cast<std::size_t>(nt)]));
+        tc.triangle.resize(tc.mesh.size());
+      }
+      const std::int64_t base = chunk_start[static_cast<std::size_t>(t)];
+      for (std::int64_t i = first; i < last; ++i) tc.row_start[static_cast<std::size_t>(i) + 1] += static_cast<std::int32_t>(base);
+      for (std::size_t q = 0; q < mine.size() / 2; ++q) {
+        tc.mesh[static_cast<std::size_t>(base) + q] = mine[2 * q];
+        tc.triangle[static_cast<std::size_t>(base) + q] = mine[2 * q + 1];
       }
     }
   }

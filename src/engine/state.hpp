@@ -57,6 +57,9 @@ struct NeighbourList {
   std::vector<double> overlap_offset;
   std::vector<std::vector<DeferredPairForce>> deferred;  // per thread, scratch of pair_stage
   std::vector<unsigned char> batch_storage;              // per thread lane arrays of pair_stage
+  // Per thread scratch of build_neighbours: each thread's rows' partners (or triangle
+  // candidates, mesh and triangle interleaved) in one pass, copied into place after.
+  std::vector<std::vector<std::int32_t>> build_scratch;
   std::vector<SphereMotion> motion;                      // (nsphere) scratch of pair_stage
   std::vector<SpherePlace> place;                        // (nsphere) scratch of pair_stage
   // The step and list build at which the drift (models without bodies) last wrote `motion`
