@@ -136,6 +136,44 @@ TEST(MeshMotion, DrumSurfaceVelocityIsOmegaCrossR) {
   }
 }
 
+// The rebuild criterion's bound on how far a mesh has moved: never below the farthest any vertex
+// really moved, and for a drum turning about its own axis no more than that (the bound through
+// the bounding box's half diagonal was 44 % above it). Then a drum that also tumbles about
+// changing axes, and slides: the kept axis reach must follow.
+TEST(MeshMotion, DisplacementBoundIsTheFarthestVertexForADrum) {
+  const TriangleMesh drum = app::cylinder_drum_mesh(0.1, 0.05, 64, 2, 4);
+  const Vec3 centre = mesh_reach(drum.vertices).centre;
+  auto farthest = [&](const MeshPose& a, const MeshPose& b) {
+    double d = 0.0;
+    for (const Vec3& v : drum.vertices)
+      d = std::max(d, norm((rotate(a.rotation, v) + a.translation) - (rotate(b.rotation, v) + b.translation)));
+    return d;
+  };
+  MeshKinematics k;
+  k.motions = {rotate_rpm({0, 1, 0}, centre, 60.0)};
+  MeshReach reach = mesh_reach(drum.vertices);
+  const MeshPose start = mesh_pose_at(k, 0.0);
+  for (double t : {2e-6, 2e-4, 0.01, 0.3}) {
+    const MeshPose now = mesh_pose_at(k, t);
+    const double exact = farthest(now, start), bound = pose_displacement_bound(now, start, drum.vertices, reach);
+    EXPECT_GE(bound, exact) << "t = " << t;
+    EXPECT_LE(bound, exact * (1.0 + 1e-9) + 1e-14) << "t = " << t;
+  }
+  // Tumbling about two axes at once, through a point off the drum, and sliding.
+  MeshKinematics tumble;
+  tumble.motions = {rotate_rpm({0, 1, 0}, centre, 60.0), rotate_rpm(normalized(Vec3{1, 0.3, -0.2}), {0.05, 0, 0}, 45.0),
+                    MeshMotion{}};
+  tumble.motions[2].velocity = {0.2, 0, -0.1};
+  MeshReach tumbling = mesh_reach(drum.vertices);
+  const MeshPose built = mesh_pose_at(tumble, 0.0);
+  for (int step = 1; step <= 40; ++step) {
+    const MeshPose now = mesh_pose_at(tumble, 0.005 * step);
+    const double exact = farthest(now, built), bound = pose_displacement_bound(now, built, drum.vertices, tumbling);
+    ASSERT_GE(bound, exact) << "step " << step;
+    ASSERT_LE(bound, 1.5 * exact) << "step " << step;
+  }
+}
+
 // Translation inside a window, then held; a table interpolated linearly with an angle, held
 // before its first and after its last row; and motions composed in order (a rotation carried
 // by a later translation). Velocities are checked against finite differences of positions.

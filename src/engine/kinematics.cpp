@@ -108,14 +108,43 @@ MeshPose mesh_pose_at(const MeshKinematics& k, double t) {
   return pose;
 }
 
-double pose_displacement_bound(const MeshPose& a, const MeshPose& b, const Vec3& lo, const Vec3& hi) {
-  const Vec3 c0 = 0.5 * (lo + hi);
-  const double rho = 0.5 * norm(hi - lo);
-  const Vec3 shift = (rotate(a.rotation, c0) + a.translation) - (rotate(b.rotation, c0) + b.translation);
-  // The rotation from b to a; its vector part has length sin(theta/2).
+MeshReach mesh_reach(const std::vector<Vec3>& rest) {
+  MeshReach r;
+  if (rest.empty()) return r;
+  Vec3 lo = rest[0], hi = rest[0];
+  for (const Vec3& v : rest)
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], v[c]);
+      hi[c] = std::max(hi[c], v[c]);
+    }
+  r.centre = 0.5 * (lo + hi);
+  double r2 = 0.0;
+  for (const Vec3& v : rest) r2 = std::max(r2, norm2(v - r.centre));
+  r.radius = std::sqrt(r2);
+  return r;
+}
+
+double pose_displacement_bound(const MeshPose& a, const MeshPose& b, const std::vector<Vec3>& rest, MeshReach& reach) {
+  const Vec3 c = reach.centre;
+  const Vec3 shift = (rotate(a.rotation, c) + a.translation) - (rotate(b.rotation, c) + b.translation);
+  // The rotation from b to a (acting on rest-frame vectors); its vector part is n sin(theta/2).
   const Quat rel = conjugate(b.rotation) * a.rotation;
   const double half_sine = std::sqrt(rel.x * rel.x + rel.y * rel.y + rel.z * rel.z);
-  return norm(shift) + 2.0 * half_sine * rho;
+  if (!(half_sine > 0.0)) return norm(shift) * (1.0 + 1e-12) + 1e-15 * (norm(c) + norm(a.translation) + norm(b.translation));
+  const Vec3 n = Vec3{rel.x, rel.y, rel.z} * (1.0 / half_sine);
+  // For an axis n' near the kept one, |u x n| <= |u x n'| + |u| |n - n'| (either sign of n').
+  const double turned = std::min(norm(n - reach.axis), norm(n + reach.axis));
+  double arm = reach.axis_reach + reach.radius * turned;
+  if (reach.axis_reach < 0.0 || turned > 1e-6) {
+    double r2 = 0.0;
+    for (const Vec3& v : rest) r2 = std::max(r2, norm2(cross(v - c, n)));
+    reach.axis = n;
+    reach.axis_reach = std::sqrt(r2);
+    arm = reach.axis_reach;
+  }
+  // With a margin for rounding: the bound is exact for a drum turning about its own axis.
+  const double bound = norm(shift) + 2.0 * half_sine * std::min(arm, reach.radius);
+  return bound * (1.0 + 1e-12) + 1e-15 * (reach.radius + norm(c) + norm(a.translation) + norm(b.translation));
 }
 
 double max_surface_speed(const MeshKinematics& k, const std::vector<Vec3>& rest) {

@@ -97,10 +97,26 @@ inline Vec3 wall_velocity_at(const MeshKinematics& k, const MeshPose& pose, cons
   return v;
 }
 
-// Upper bound (m) on how far any point of the rest box [lo, hi] has moved between poses a and b
-// (the neighbour-list criterion): |P_a(c0) - P_b(c0)| + |R_a - R_b| rho, with c0 the box centre,
-// rho its half diagonal and |R_a - R_b| = 2 sin(theta/2) for the angle theta between them.
-double pose_displacement_bound(const MeshPose& a, const MeshPose& b, const Vec3& lo, const Vec3& hi);
+// What the neighbour-list criterion keeps of a mesh's rest vertices (derived from them, not
+// checkpointed): a centre, the farthest vertex from it, and the farthest vertex from the axis
+// through the centre of the last rotation it was asked about; a drum's or a reel's axis never
+// changes, so the vertices are scanned for it once.
+struct MeshReach {
+  Vec3 centre;               // rest frame, m: the middle of the bounding box
+  double radius = 0.0;       // m, the farthest vertex from centre
+  Vec3 axis;                 // unit, rest frame: the axis axis_reach was found for
+  double axis_reach = -1.0;  // m, the farthest vertex from the line through centre along axis; < 0: none yet
+};
+MeshReach mesh_reach(const std::vector<Vec3>& rest);
+
+// Upper bound (m) on how far any point of a mesh with rest vertices `rest` has moved between
+// poses a and b (the neighbour-list criterion). A rest point p moves by
+// d(p) = (R_a - R_b) p + t_a - t_b, affine in p, so over a triangle its length is largest at a
+// vertex; with p = c + u, |d(p)| <= |d(c)| + 2 sin(theta/2) |u x n|, theta and n the angle and
+// axis of the rotation from b to a. The largest |u x n| is the reach from that axis, kept in
+// `reach` (a bound through the box's half diagonal instead overstated a drum's by 44 % and
+// rebuilt the list that much more often).
+double pose_displacement_bound(const MeshPose& a, const MeshPose& b, const std::vector<Vec3>& rest, MeshReach& reach);
 
 // An upper estimate (m/s) of how fast any point of a mesh with rest vertices `rest` moves: the
 // sum over its motions of their largest speeds (a rotation's at the vertex farthest from its

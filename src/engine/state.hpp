@@ -157,7 +157,7 @@ struct State {
   std::vector<MeshPose> mesh_build_pose;   // at the last neighbour-list build
   std::vector<MeshLoad> mesh_load;         // force and torque the spheres put on each mesh, that configuration
   std::vector<MeshLoad> mesh_load_partial; // (threads x meshes) scratch of wall_stage; not checkpointed
-  std::vector<Vec3> mesh_rest_box;         // (2 x meshes) rest-frame bounding box, m; derived, not checkpointed
+  std::vector<MeshReach> mesh_reach;       // (meshes) for the rebuild criterion (kinematics.hpp); derived, not checkpointed
   double mesh_drift = 0.0;  // m, bound on any mesh point's displacement since the last build; derived
 
   NeighbourList neighbours;

@@ -927,20 +927,9 @@ void update_mesh_poses(const Model& model, State& s, double time) {
   const std::size_t nm = model.meshes.size();
   if (s.mesh_pose.size() != nm) s.mesh_pose.assign(nm, MeshPose{});
   if (s.mesh_load.size() != nm) s.mesh_load.assign(nm, MeshLoad{});
-  if (s.mesh_rest_box.size() != 2 * nm) {
-    s.mesh_rest_box.assign(2 * nm, Vec3{});
-    for (std::size_t m = 0; m < nm; ++m) {
-      const std::vector<Vec3>& v = model.meshes[m].vertices;
-      if (v.empty()) continue;
-      Vec3 lo = v[0], hi = v[0];
-      for (const Vec3& p : v)
-        for (int c = 0; c < 3; ++c) {
-          lo[c] = std::min(lo[c], p[c]);
-          hi[c] = std::max(hi[c], p[c]);
-        }
-      s.mesh_rest_box[2 * m] = lo;
-      s.mesh_rest_box[2 * m + 1] = hi;
-    }
+  if (s.mesh_reach.size() != nm) {
+    s.mesh_reach.resize(nm);
+    for (std::size_t m = 0; m < nm; ++m) s.mesh_reach[m] = mesh_reach(model.meshes[m].vertices);
   }
   const bool built = s.mesh_build_pose.size() == nm;
   double drift = 0.0;
@@ -948,8 +937,8 @@ void update_mesh_poses(const Model& model, State& s, double time) {
     const MeshKinematics& k = model.meshes[m].kinematics;
     s.mesh_pose[m] = mesh_pose_at(k, time);
     if (built && k.moves())
-      drift = std::max(drift, pose_displacement_bound(s.mesh_pose[m], s.mesh_build_pose[m], s.mesh_rest_box[2 * m],
-                                                      s.mesh_rest_box[2 * m + 1]));
+      drift = std::max(drift, pose_displacement_bound(s.mesh_pose[m], s.mesh_build_pose[m], model.meshes[m].vertices,
+                                                      s.mesh_reach[m]));
   }
   s.mesh_drift = drift;
 }
