@@ -155,6 +155,7 @@ struct State {
   // --- meshes (one entry per Model::meshes entry; engine/kinematics.hpp) ---
   std::vector<MeshPose> mesh_pose;         // at the configuration the forces were computed for
   std::vector<MeshPose> mesh_build_pose;   // at the last neighbour-list build
+  std::vector<MeshPose> mesh_pose_next;    // scratch of run_steps: the next step's, while the walls use mesh_pose
   std::vector<MeshLoad> mesh_load;         // force and torque the spheres put on each mesh, that configuration
   std::vector<MeshLoad> mesh_load_partial; // (threads x meshes) scratch of wall_stage; not checkpointed
   std::vector<MeshReach> mesh_reach;       // (meshes) for the rebuild criterion (kinematics.hpp); derived, not checkpointed

@@ -1,6 +1,7 @@
 #include "engine/step.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -596,15 +597,15 @@ void plane_batch(PlaneBatch& b, int count, double fn_floor, double dt) {
   }
 }
 
+// Thread t's part of the plane stage (its own wall-active spheres); returns the contacts it
+// dropped for lack of slots. walls_prepare has made room for the team's batches.
 template <RollingModel kRolling>
-void plane_stage_t(const Model& model, State& s) {
+std::int64_t plane_thread(const Model& model, State& s, int thread, int nt) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const int nplane = static_cast<int>(model.planes.size());
   const Plane* planes = model.planes.data();
   const std::int32_t* active = s.wall_active.data();
-  const int team = thread_team(n);
   NeighbourList& nl = s.neighbours;  // its batch storage is free once the pair stage is done
-  reserve_batches<PlaneBatch>(nl.batch_storage, team);
   const double fn_floor = normal_force_floor(model.contact), dt = model.dt;
   const Vec3* x = s.position.data();
   const Vec3* v = s.velocity.data();
@@ -617,12 +618,9 @@ void plane_stage_t(const Model& model, State& s) {
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   std::int64_t overflow = 0;
-  if (!s.mesh_load.empty()) s.mesh_load.clear();
-#pragma omp parallel num_threads(team) reduction(+ : overflow)
   {
-    const double busy0 = stage_clock();
-    PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, omp_get_thread_num());
-    const auto [a_lo, a_hi] = owned_active(s, n, omp_get_thread_num(), omp_get_num_threads());
+    PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, thread);
+    const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
     int nb = 0;
     auto flush = [&] {
       plane_batch<kRolling>(b, nb, fn_floor, dt);
@@ -703,9 +701,8 @@ void plane_stage_t(const Model& model, State& s) {
       held[i] = static_cast<std::uint8_t>(fresh);
     }
     if (nb > 0) flush();
-    s.stage_times.add_busy(Stage::kWalls, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
   }
-  s.status.wall_slots_overflow += overflow;
+  return overflow;
 }
 
 // Plane and mesh contacts, per sphere (each thread writes only its own spheres).
@@ -723,36 +720,20 @@ void plane_stage_t(const Model& model, State& s) {
 // about its centre). That is the angular momentum the sphere gained, so friction and rolling
 // resistance are both in it. Threads sum into their own partials, reduced in thread order: the
 // loads are bit-identical run to run for a given thread count.
-void wall_stage(const Model& model, State& s) {
+std::int64_t mesh_thread(const Model& model, State& s, int thread, int nt) {
   const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
   const double dt = model.dt;
   const ContactOptions options = model.contact;
   const int nplane = static_cast<int>(model.planes.size());
   const std::size_t nmesh = model.meshes.size();
-  const bool have_walls = nplane > 0 || nmesh > 0;
-  if (!have_walls) return;
-  if (nmesh == 0) {
-    switch (options.rolling) {
-      case RollingModel::kConstantTorque: return plane_stage_t<RollingModel::kConstantTorque>(model, s);
-      case RollingModel::kEpsd2: return plane_stage_t<RollingModel::kEpsd2>(model, s);
-      case RollingModel::kNone: return plane_stage_t<RollingModel::kNone>(model, s);
-    }
-  }
   const TriangleCandidates& tc = s.triangle_candidates;
   const bool have_candidates = tc.row_start.size() == static_cast<std::size_t>(n) + 1;
   std::int64_t overflow = 0;
-  const int team = thread_team(n);
-  if (s.mesh_load.size() != nmesh) s.mesh_load.assign(nmesh, MeshLoad{});
-  if (s.mesh_load_partial.size() < static_cast<std::size_t>(team) * nmesh)
-    s.mesh_load_partial.resize(static_cast<std::size_t>(team) * nmesh);
-  std::fill(s.mesh_load_partial.begin(), s.mesh_load_partial.end(), MeshLoad{});
   const bool posed = s.mesh_pose.size() == nmesh;
   const MeshPose* poses = s.mesh_pose.data();
-#pragma omp parallel num_threads(team) reduction(+ : overflow)
   {
-    const double busy0 = stage_clock();
-    MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(omp_get_thread_num()) * nmesh;
-    const auto [a_lo, a_hi] = owned_active(s, n, omp_get_thread_num(), omp_get_num_threads());
+    MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(thread) * nmesh;
+    const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
     for (std::int64_t a = a_lo; a < a_hi; ++a) {
       const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
       Vec3 f{}, t{};
@@ -830,8 +811,41 @@ void wall_stage(const Model& model, State& s) {
       s.force[i] += f;
       s.torque[i] += t;
     }
-    s.stage_times.add_busy(Stage::kWalls, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
   }
+  return overflow;
+}
+
+// The wall stage in three parts, so that run_steps can run the threads' part in one parallel
+// region with the drift after it (fused_walls_drift): the serial set-up, thread t's part (its
+// own wall-active spheres; returns the contacts dropped for lack of slots), and the serial
+// end (the mesh sensors' sums, in thread order).
+bool have_walls(const Model& model) { return !model.planes.empty() || !model.meshes.empty(); }
+
+void walls_prepare(const Model& model, State& s, int team) {
+  const std::size_t nmesh = model.meshes.size();
+  if (nmesh == 0) {
+    reserve_batches<PlaneBatch>(s.neighbours.batch_storage, team);
+    if (!s.mesh_load.empty()) s.mesh_load.clear();
+    return;
+  }
+  if (s.mesh_load.size() != nmesh) s.mesh_load.assign(nmesh, MeshLoad{});
+  if (s.mesh_load_partial.size() < static_cast<std::size_t>(team) * nmesh)
+    s.mesh_load_partial.resize(static_cast<std::size_t>(team) * nmesh);
+  std::fill(s.mesh_load_partial.begin(), s.mesh_load_partial.end(), MeshLoad{});
+}
+
+std::int64_t walls_thread(const Model& model, State& s, int t, int nt) {
+  if (!model.meshes.empty()) return mesh_thread(model, s, t, nt);
+  switch (model.contact.rolling) {
+    case RollingModel::kConstantTorque: return plane_thread<RollingModel::kConstantTorque>(model, s, t, nt);
+    case RollingModel::kEpsd2: return plane_thread<RollingModel::kEpsd2>(model, s, t, nt);
+    case RollingModel::kNone: return plane_thread<RollingModel::kNone>(model, s, t, nt);
+  }
+  return 0;
+}
+
+void walls_finish(const Model& model, State& s, int team, std::int64_t overflow) {
+  const std::size_t nmesh = model.meshes.size();
   for (std::size_t m = 0; m < nmesh; ++m) {
     MeshLoad sum{};
     for (int th = 0; th < team; ++th) {
@@ -842,6 +856,21 @@ void wall_stage(const Model& model, State& s) {
     s.mesh_load[m] = sum;
   }
   s.status.wall_slots_overflow += overflow;
+}
+
+void wall_stage(const Model& model, State& s) {
+  if (!have_walls(model)) return;
+  const int team = thread_team(static_cast<std::int64_t>(s.sphere_count()));
+  walls_prepare(model, s, team);
+  std::int64_t overflow = 0;
+#pragma omp parallel num_threads(team) reduction(+ : overflow)
+  {
+    const double busy0 = stage_clock();
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    overflow += walls_thread(model, s, t, nt);
+    s.stage_times.add_busy(Stage::kWalls, t, nt, stage_clock() - busy0);
+  }
+  walls_finish(model, s, team, overflow);
 }
 
 void kick(const Model& model, State& s) {
@@ -869,53 +898,72 @@ void kick(const Model& model, State& s) {
 // them): also write the pair stage's motion and place records and seed force and torque with
 // gravity, in this pass over the spheres instead of one of the pair stage's own (which then
 // skips it, and the barrier after it, while NeighbourList::records_step/_builds match).
+// kick_drift runs it on each thread's own slots (owned_slots).
 template <bool kClosing, bool kSeed>
-bool kick_drift(const Model& model, State& s, double limit2) {
-  const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
+void drift_range(const Model& model, State& s, std::int64_t lo, std::int64_t hi, double limit2, std::int64_t& bad,
+                 int& moved) {
   const double h = 0.5 * model.dt, dt = model.dt;
   const bool check = limit2 >= 0.0;
   const Vec3* x0 = s.neighbours.build_position.data();
-  NeighbourList& nl = s.neighbours;
-  if constexpr (kSeed) {
-    if (nl.motion.size() != static_cast<std::size_t>(n)) nl.motion.resize(static_cast<std::size_t>(n));
-    if (nl.place.size() != static_cast<std::size_t>(n)) nl.place.resize(static_cast<std::size_t>(n));
-  }
-  SphereMotion* motion = nl.motion.data();
-  SpherePlace* place = nl.place.data();
+  SphereMotion* motion = s.neighbours.motion.data();
+  SpherePlace* place = s.neighbours.place.data();
   const Vec3 g = model.gravity;
+  for (std::int64_t i = lo; i < hi; ++i) {
+    if constexpr (kClosing) {
+      s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
+      s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+    }
+    s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
+    s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
+    s.position[i] += dt * s.velocity[i];
+    const Vec3& p = s.position[i];
+    if (!std::isfinite(p.x + p.y + p.z)) ++bad;
+    // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
+    if (check && norm2(p - x0[i]) > limit2) moved = 1;
+    if constexpr (kSeed) {
+      const double ri = s.radius[i];
+      motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
+      place[i] = SpherePlace{p, ri};
+      s.force[i] = s.mass[i] * g;
+      s.torque[i] = Vec3{};
+    }
+  }
+}
+
+// Before and after a pass of drift_range<kClosing, kSeed> over all spheres.
+template <bool kSeed>
+void drift_prepare(State& s) {
+  if constexpr (kSeed) {
+    const std::size_t n = s.sphere_count();
+    NeighbourList& nl = s.neighbours;
+    if (nl.motion.size() != n) nl.motion.resize(n);
+    if (nl.place.size() != n) nl.place.resize(n);
+  }
+}
+template <bool kSeed>
+void drift_finish(State& s, std::int64_t bad) {
+  s.status.nan_spheres = bad;
+  if constexpr (kSeed) {
+    s.neighbours.records_step = s.step;
+    s.neighbours.records_builds = s.neighbours.builds;
+  }
+}
+
+template <bool kClosing, bool kSeed>
+bool kick_drift(const Model& model, State& s, double limit2) {
+  const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
+  drift_prepare<kSeed>(s);
   std::int64_t bad = 0;
   int moved = 0;
 #pragma omp parallel reduction(+ : bad) reduction(| : moved) if (n > kParallelMinSpheres)
   {
     const double busy0 = stage_clock();
-    const auto [lo, hi] = owned_slots(nl, n, omp_get_thread_num(), omp_get_num_threads());
-    for (std::int64_t i = lo; i < hi; ++i) {
-      if constexpr (kClosing) {
-        s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
-        s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
-      }
-      s.velocity[i] += (h * s.inv_mass[i]) * s.force[i];
-      s.omega[i] += (h * s.inv_inertia[i]) * s.torque[i];
-      s.position[i] += dt * s.velocity[i];
-      const Vec3& p = s.position[i];
-      if (!std::isfinite(p.x + p.y + p.z)) ++bad;
-      // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
-      if (check && norm2(p - x0[i]) > limit2) moved = 1;
-      if constexpr (kSeed) {
-        const double ri = s.radius[i];
-        motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
-        place[i] = SpherePlace{p, ri};
-        s.force[i] = s.mass[i] * g;
-        s.torque[i] = Vec3{};
-      }
-    }
-    s.stage_times.add_busy(Stage::kDrift, omp_get_thread_num(), omp_get_num_threads(), stage_clock() - busy0);
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const auto [lo, hi] = owned_slots(s.neighbours, n, t, nt);
+    drift_range<kClosing, kSeed>(model, s, lo, hi, limit2, bad, moved);
+    s.stage_times.add_busy(Stage::kDrift, t, nt, stage_clock() - busy0);
   }
-  s.status.nan_spheres = bad;
-  if constexpr (kSeed) {
-    nl.records_step = s.step;
-    nl.records_builds = nl.builds;
-  }
+  drift_finish<kSeed>(s, bad);
   return moved != 0;
 }
 
@@ -923,9 +971,13 @@ bool kick_drift(const Model& model, State& s, double limit2) {
 
 // Mesh poses at `time` (a pure function of it, engine/kinematics.hpp), and the bound on how far
 // any mesh point has moved since the last list build, for the rebuild criterion.
-void update_mesh_poses(const Model& model, State& s, double time) {
+namespace {
+
+// The body of update_mesh_poses, the poses going to `out` (fused_walls_drift computes the next
+// step's while the wall stage still reads the current ones).
+void poses_at(const Model& model, State& s, double time, std::vector<MeshPose>& out) {
   const std::size_t nm = model.meshes.size();
-  if (s.mesh_pose.size() != nm) s.mesh_pose.assign(nm, MeshPose{});
+  if (out.size() != nm) out.assign(nm, MeshPose{});
   if (s.mesh_load.size() != nm) s.mesh_load.assign(nm, MeshLoad{});
   if (s.mesh_reach.size() != nm) {
     s.mesh_reach.resize(nm);
@@ -935,13 +987,18 @@ void update_mesh_poses(const Model& model, State& s, double time) {
   double drift = 0.0;
   for (std::size_t m = 0; m < nm; ++m) {
     const MeshKinematics& k = model.meshes[m].kinematics;
-    s.mesh_pose[m] = mesh_pose_at(k, time);
+    out[m] = mesh_pose_at(k, time);
     if (built && k.moves())
-      drift = std::max(drift, pose_displacement_bound(s.mesh_pose[m], s.mesh_build_pose[m], model.meshes[m].vertices,
+      drift = std::max(drift, pose_displacement_bound(out[m], s.mesh_build_pose[m], model.meshes[m].vertices,
                                                       s.mesh_reach[m]));
   }
   s.mesh_drift = drift;
 }
+
+}  // namespace
+
+void update_mesh_poses(const Model& model, State& s, double time) { poses_at(model, s, time, s.mesh_pose); }
+
 
 namespace {
 
@@ -963,6 +1020,52 @@ void force_stages(const Model& model, State& s) {
   if (s.bonds.count() > 0) timed(s, Stage::kBonds, [&] { bond_stage(model, s); });
   if (!s.loads.empty()) load_stage(s);
   if (s.bodies.count() > 0) timed(s, Stage::kBodies, [&] { body_force_sum(model.gravity, s); });
+}
+
+// Between two steps of lone spheres without bonds or loads (run_steps): the wall stage of the
+// step just computed and the opening drift of the next, in one parallel region with no barrier
+// between them. A thread owns the same slots in both (owned_slots), and a sphere's drift needs
+// only its own forces, which its own thread has just completed; the next pair stage, which
+// reads the other threads' records, starts after the region. In the drum benchmark one thread
+// holds most of the wall contacts and the other most of the spheres, and each waited for the
+// other at the barrier between the two stages. The bookkeeping is wall_stage's, then time and
+// step advanced, then open_step<true>'s; the arithmetic, and so the results, are the same.
+// The timing breakdown gives the walls their slowest thread's time and the drift the rest.
+void fused_walls_drift(const Model& model, State& s) {
+  const std::int64_t n = static_cast<std::int64_t>(s.sphere_count());
+  const int team = thread_team(n);
+  const bool walls = have_walls(model);
+  if (walls) walls_prepare(model, s, team);
+  s.time += model.dt;
+  ++s.step;
+  // Where the meshes will be at the end of the step about to start, for the rebuild limit.
+  if (!model.meshes.empty()) poses_at(model, s, s.time + model.dt, s.mesh_pose_next);
+  const double limit2 = rebuild_displacement2(s);
+  drift_prepare<true>(s);
+  std::int64_t overflow = 0, bad = 0;
+  int moved = 0;
+  std::array<double, kTimedThreads> walls_busy{};
+  const double t0 = stage_clock();
+#pragma omp parallel num_threads(team) reduction(+ : overflow, bad) reduction(| : moved)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const double busy0 = stage_clock();
+    if (walls) overflow += walls_thread(model, s, t, nt);
+    const double busy1 = stage_clock();
+    s.stage_times.add_busy(Stage::kWalls, t, nt, busy1 - busy0);
+    if (t < kTimedThreads) walls_busy[static_cast<std::size_t>(t)] = busy1 - busy0;
+    const auto [lo, hi] = owned_slots(s.neighbours, n, t, nt);
+    drift_range<true, true>(model, s, lo, hi, limit2, bad, moved);
+    s.stage_times.add_busy(Stage::kDrift, t, nt, stage_clock() - busy1);
+  }
+  const double region = stage_clock() - t0;
+  const double slowest_walls = *std::max_element(walls_busy.begin(), walls_busy.end());
+  if (walls) s.stage_times.add_wall(Stage::kWalls, slowest_walls);
+  s.stage_times.add_wall(Stage::kDrift, region - (walls ? slowest_walls : 0.0));
+  if (walls) walls_finish(model, s, team, overflow);
+  drift_finish<true>(s, bad);
+  if (!model.meshes.empty()) s.mesh_pose.swap(s.mesh_pose_next);
+  if (moved || limit2 < 0.0) timed(s, Stage::kNeighbours, [&] { build_neighbours(model, s); });
 }
 
 }  // namespace
@@ -1047,7 +1150,19 @@ void run_steps(const Model& model, State& state, std::int64_t steps) {
   }
   if (!state.forces_ready) compute_forces(model, state);
   open_step<false>(model, state);
+  // Without bonds and loads the force stages end with the wall stage, which then runs in one
+  // parallel region with the next step's drift.
+  const bool fuse = state.bonds.count() == 0 && state.loads.empty();
   for (std::int64_t k = 1;; ++k) {
+    if (fuse) {
+      timed(state, Stage::kPairs, [&] { pair_stage(model, state); });
+      if (k == steps) {
+        timed(state, Stage::kWalls, [&] { wall_stage(model, state); });
+        break;
+      }
+      fused_walls_drift(model, state);
+      continue;
+    }
     force_stages(model, state);
     if (k == steps) break;
     state.time += model.dt;
