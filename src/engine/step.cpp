@@ -921,6 +921,13 @@ void drift_range(const Model& model, State& s, std::int64_t lo, std::int64_t hi,
     // A NaN displacement compares false, as in neighbour_list_stale: the sphere is reported above.
     if (check && norm2(p - x0[i]) > limit2) moved = 1;
     if constexpr (kSeed) {
+      // The thread below reads the records of this thread's first slots (pairs keep j > i):
+      // ask for the lines to write well ahead, so that taking them back from that core's
+      // cache (~200 ns a line on the benchmark machine) overlaps the work before.
+      if (i + 16 < hi) {
+        __builtin_prefetch(motion + i + 16, 1, 3);
+        __builtin_prefetch(place + i + 16, 1, 3);
+      }
       const double ri = s.radius[i];
       motion[i] = SphereMotion{s.velocity[i], ri, s.omega[i], s.inv_mass[i]};
       place[i] = SpherePlace{p, ri};
