@@ -91,12 +91,17 @@ TEST(Threads, StageTimesAccountForTheStepOnEachThread) {
   EXPECT_LE(sum, total);
   EXPECT_GT(sum, 0.5 * total) << "the stages should hold most of the step";
   for (Stage stage : {Stage::kDrift, Stage::kPairs, Stage::kWalls}) {
-    const double wall = st.wall[static_cast<std::size_t>(stage)];
-    EXPECT_GT(wall, 0.0) << kStageNames[static_cast<int>(stage)];
-    for (int t = 0; t < 2; ++t) {
+    EXPECT_GT(st.wall[static_cast<std::size_t>(stage)], 0.0) << kStageNames[static_cast<int>(stage)];
+    for (int t = 0; t < 2; ++t)
       EXPECT_GT(st.busy_of(stage, t), 0.0) << kStageNames[static_cast<int>(stage)] << " thread " << t;
-      EXPECT_LE(st.busy_of(stage, t), wall) << kStageNames[static_cast<int>(stage)] << " thread " << t;
-    }
+  }
+  // The pair stage has a region of its own: no thread works in it longer than it lasts. The
+  // walls and the drift share one (run_steps), so only their sum bounds a thread's work in them.
+  for (int t = 0; t < 2; ++t) {
+    EXPECT_LE(st.busy_of(Stage::kPairs, t), st.wall[static_cast<std::size_t>(Stage::kPairs)]) << "thread " << t;
+    EXPECT_LE(st.busy_of(Stage::kWalls, t) + st.busy_of(Stage::kDrift, t),
+              st.wall[static_cast<std::size_t>(Stage::kWalls)] + st.wall[static_cast<std::size_t>(Stage::kDrift)])
+        << "thread " << t;
   }
   EXPECT_EQ(st.wall[static_cast<std::size_t>(Stage::kBonds)], 0.0) << "no bonds, no bond stage";
   const std::string table = app::stage_table(st, total);

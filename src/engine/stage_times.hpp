@@ -34,7 +34,11 @@ struct StageTimes {
     std::array<double, kStageCount> seconds{};
   };
   std::array<double, kStageCount> wall{};  // s, the whole stage, waits at its barriers included
-  std::array<ThreadBusy, kTimedThreads> busy{};  // s, each thread's own work, without the waits
+  // s, each thread's own work, without the waits. Where two stages share one parallel region
+  // (the walls and the next drift in run_steps), one thread may still work on the first while
+  // another has gone on to the second: the region's time is split as the walls' slowest
+  // thread and the rest, and a thread's busy time in one of them can exceed that stage's wall.
+  std::array<ThreadBusy, kTimedThreads> busy{};
   int threads = 1;                               // the largest team that ran a timed stage
 
   void reset() { *this = StageTimes{}; }
