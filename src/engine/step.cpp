@@ -211,9 +211,9 @@ template <RollingModel kRolling, bool kOffsets, bool kOnePair>
 
 // Sphere-sphere contacts, Newton's third law applied at once. Thread t owns the sphere slots
 // [lo_t, hi_t) and is the only one to write their force and torque; since the list holds each
-// pair once with j > i, a pair whose j falls beyond hi_t is queued and applied after the
-// parallel loop, in thread order. The result is bit-identical run to run for a given thread
-// count (and with one thread nothing is queued). Gravity seeds the force.
+// pair once with j > i, a pair whose j falls beyond hi_t is queued, and after a barrier the
+// thread owning j applies the queues in thread order. The result is bit-identical run to run
+// for a given thread count (and with one thread nothing is queued). Gravity seeds the force.
 //
 // kOffsets: some pair has a born overlap (bond.hpp); without, the selection loads no offsets.
 template <RollingModel kRolling, bool kOffsets, bool kOnePair>
