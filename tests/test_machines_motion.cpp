@@ -5,6 +5,8 @@
 // checkpoint of moving meshes that resumes bit-identically.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -434,7 +436,11 @@ TEST(MeshMotion, DrumAt1110RpmKeepsItsSpheresCoRotating) {
 // Moving meshes through a checkpoint: a spinning drum with a bed and a reciprocating belt plate
 // in it, stopped halfway, written, read and continued, ends bit-identical to the run never
 // stopped, the drum's load included.
-TEST(MeshMotion, CheckpointResumesMovingMeshesBitIdentically) {
+namespace {
+
+// A stirred bed in a drum turning from 1 ms, with a reciprocating belt paddle over it: `n`
+// steps one at a time against n/2 by run_steps, a checkpoint, and n/2 more after resuming.
+void resume_moving_meshes(int spheres, int n) {
   auto make = [] {
     Model model = app::drum_model(2e-6);
     model.meshes[0].kinematics.motions[0].omega = 300.0 * 2.0 * kPi / 60.0;
@@ -446,10 +452,9 @@ TEST(MeshMotion, CheckpointResumesMovingMeshesBitIdentically) {
     return model;
   };
   const Model model = make();
-  const int n = 4000;
   // The bed stirred (+-0.5 m/s, fixed seed), so that it meets the drum and the paddle at once.
-  auto bed = [] {
-    State s = app::drum_lattice(400);
+  auto bed = [&] {
+    State s = app::drum_lattice(spheres);
     std::uint64_t seed = 12345;
     auto u = [&] {
       seed = seed * 6364136223846793005ull + 1442695040888963407ull;
@@ -481,6 +486,19 @@ TEST(MeshMotion, CheckpointResumesMovingMeshesBitIdentically) {
   }
   EXPECT_GT(drum_contacts, 1000);  // the meshes were touched: their motion had something to act on
   EXPECT_TRUE(paddle_touched);
+}
+
+}  // namespace
+
+TEST(MeshMotion, CheckpointResumesMovingMeshesBitIdentically) { resume_moving_meshes(400, 4000); }
+
+// The same above the threading threshold on two threads: run_steps then runs the wall stage and
+// the drift in one region, the mesh poses a step ahead, and the sensors' partials per thread.
+TEST(MeshMotion, CheckpointResumesMovingMeshesOnTwoThreads) {
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  resume_moving_meshes(3000, 2000);
+  omp_set_num_threads(threads_before);
 }
 
 // Peaks of a sensor series: the largest local maxima of |F|, a larger one shadowing smaller ones
