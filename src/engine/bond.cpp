@@ -351,6 +351,13 @@ void load_bond_state(BondBatch& b, int nb, const BondArrays& s) {
   }
 }
 
+// Element k of an array of Vec3 seen as doubles.
+[[gnu::always_inline]] inline void put3(double* __restrict v, std::int64_t k, double x, double y, double z) {
+  v[3 * k] = x;
+  v[3 * k + 1] = y;
+  v[3 * k + 2] = z;
+}
+
 // Stores the new state and per-bond loads of the lanes [0, nb) (a lane that broke is reset
 // afterwards). (Restrict pointers, the Vec3 arrays as doubles: through the struct, the
 // compiler checked every pair of arrays for overlap and kept the scalar loop.)
@@ -370,26 +377,14 @@ void store_bond_state(const BondBatch& b, int nb, const BondArrays& s) {
   for (int l = 0; l < nb; ++l) {
     const std::int64_t k = kDense ? k0 + l : b.bond[l];
     fn[k] = b.fn[l];
-    ft[3 * k] = b.ftx[l];
-    ft[3 * k + 1] = b.fty[l];
-    ft[3 * k + 2] = b.ftz[l];
+    put3(ft, k, b.ftx[l], b.fty[l], b.ftz[l]);
     mn[k] = b.mn[l];
-    mt[3 * k] = b.mtx[l];
-    mt[3 * k + 1] = b.mty[l];
-    mt[3 * k + 2] = b.mtz[l];
-    axis[3 * k] = b.nx[l];
-    axis[3 * k + 1] = b.ny[l];
-    axis[3 * k + 2] = b.nz[l];
+    put3(mt, k, b.mtx[l], b.mty[l], b.mtz[l]);
+    put3(axis, k, b.nx[l], b.ny[l], b.nz[l]);
     util[k] = b.ratio_n[l] < b.ratio_t[l] ? b.ratio_t[l] : b.ratio_n[l];  // std::max
-    fa[3 * k] = b.fx[l];
-    fa[3 * k + 1] = b.fy[l];
-    fa[3 * k + 2] = b.fz[l];
-    ta[3 * k] = b.tax[l];
-    ta[3 * k + 1] = b.tay[l];
-    ta[3 * k + 2] = b.taz[l];
-    tb[3 * k] = b.tbx[l];
-    tb[3 * k + 1] = b.tby[l];
-    tb[3 * k + 2] = b.tbz[l];
+    put3(fa, k, b.fx[l], b.fy[l], b.fz[l]);
+    put3(ta, k, b.tax[l], b.tay[l], b.taz[l]);
+    put3(tb, k, b.tbx[l], b.tby[l], b.tbz[l]);
   }
 }
 

@@ -147,6 +147,40 @@ void for_candidate_triangles(const Model& model, const State& state, const Vec3&
   }
 }
 
+// Compressed rows of `width` int32 items each, built in one pass on `team` threads: each
+// thread lists an even share of the rows into its own scratch buffer (list_row(i, thread, out)
+// appends row i's items), and once every thread's count is known, resize(total items) makes
+// room and place(first item, buffer) copies each buffer to its place. row_start (count + 1
+// entries) gets each row's first item. A count pass and a fill pass visited every row twice.
+template <class ListRow, class Resize, class Place>
+void rows_in_one_pass(std::int64_t count, int team, int width, std::vector<std::vector<std::int32_t>>& scratch,
+                      std::vector<std::int32_t>& row_start, ListRow&& list_row, Resize&& resize, Place&& place) {
+  if (static_cast<int>(scratch.size()) < team) scratch.resize(static_cast<std::size_t>(team));
+  row_start.assign(static_cast<std::size_t>(count) + 1, 0);
+  std::vector<std::int64_t> chunk_start(static_cast<std::size_t>(team) + 1, 0);
+#pragma omp parallel num_threads(team)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::int64_t first = count * t / nt, last = count * (t + 1) / nt;
+    std::vector<std::int32_t>& mine = scratch[static_cast<std::size_t>(t)];
+    mine.clear();
+    for (std::int64_t i = first; i < last; ++i) {
+      list_row(i, t, mine);
+      row_start[static_cast<std::size_t>(i) + 1] = static_cast<std::int32_t>(mine.size() / width);  // within the chunk
+    }
+    chunk_start[static_cast<std::size_t>(t) + 1] = static_cast<std::int64_t>(mine.size() / width);
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int u = 0; u < nt; ++u) chunk_start[static_cast<std::size_t>(u) + 1] += chunk_start[static_cast<std::size_t>(u)];
+      resize(chunk_start[static_cast<std::size_t>(nt)]);
+    }  // (the single's barrier: the output is sized before the copies)
+    const std::int64_t base = chunk_start[static_cast<std::size_t>(t)];
+    for (std::int64_t i = first; i < last; ++i) row_start[static_cast<std::size_t>(i) + 1] += static_cast<std::int32_t>(base);
+    place(base, mine);
+  }
+}
+
 }  // namespace
 
 double default_skin(const State& state) {
@@ -178,10 +212,14 @@ bool neighbour_list_stale(const State& state) {
   const Vec3* x0 = nl.build_position.data();
   int stale = 0;
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel for reduction(| : stale) schedule(static) if (count > kParallelMinSpheres)
-  for (std::int64_t i = 0; i < count; ++i) {
-    // A NaN displacement compares false: such a sphere is reported by the integrator instead.
-    if (norm2(x[i] - x0[i]) > limit2) stale = 1;
+#pragma omp parallel reduction(| : stale) if (count > kParallelMinSpheres)
+  {
+    // Each thread checks the spheres it owns in the step's other loops (owned_slots).
+    const auto [first, last] = owned_slots(nl, count, omp_get_thread_num(), omp_get_num_threads());
+    for (std::int64_t i = first; i < last; ++i) {
+      // A NaN displacement compares false: such a sphere is reported by the integrator instead.
+      if (norm2(x[i] - x0[i]) > limit2) stale = 1;
+    }
   }
   return stale != 0;
 }
@@ -328,34 +366,14 @@ void build_neighbours(const Model& model, State& state) {
       }
     }
   };
-  // One pass: each thread lists its rows' partners into its own buffer, then copies them to
-  // their place once every thread's count is known (a count pass and a fill pass visited
-  // every row twice).
   const int team = thread_team(count);
-  if (static_cast<int>(nl.build_scratch.size()) < team) nl.build_scratch.resize(static_cast<std::size_t>(team));
-  nl.row_start.assign(n + 1, 0);
-  std::vector<std::int64_t> chunk_start(static_cast<std::size_t>(team) + 1, 0);
-#pragma omp parallel num_threads(team)
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const std::int64_t first = count * t / nt, last = count * (t + 1) / nt;
-    std::vector<std::int32_t>& mine = nl.build_scratch[static_cast<std::size_t>(t)];
-    mine.clear();
-    for (std::int64_t i = first; i < last; ++i) {
-      visit_row(i, [&](std::int32_t j) { mine.push_back(j); });
-      nl.row_start[static_cast<std::size_t>(i) + 1] = static_cast<std::int32_t>(mine.size());  // within the chunk
-    }
-    chunk_start[static_cast<std::size_t>(t) + 1] = static_cast<std::int64_t>(mine.size());
-#pragma omp barrier
-#pragma omp single
-    {
-      for (int u = 0; u < nt; ++u) chunk_start[static_cast<std::size_t>(u) + 1] += chunk_start[static_cast<std::size_t>(u)];
-      nl.partner.resize(static_cast<std::size_t>(chunk_start[static_cast<std::size_t>(nt)]));
-    }  // (the single's barrier: partner is sized before the copies)
-    const std::int64_t base = chunk_start[static_cast<std::size_t>(t)];
-    for (std::int64_t i = first; i < last; ++i) nl.row_start[static_cast<std::size_t>(i) + 1] += static_cast<std::int32_t>(base);
-    std::copy(mine.begin(), mine.end(), nl.partner.begin() + base);
-  }
+  rows_in_one_pass(
+      count, team, 1, nl.build_scratch, nl.row_start,
+      [&](std::int64_t i, int, std::vector<std::int32_t>& out) { visit_row(i, [&](std::int32_t j) { out.push_back(j); }); },
+      [&](std::int64_t items) { nl.partner.resize(static_cast<std::size_t>(items)); },
+      [&](std::int64_t base, const std::vector<std::int32_t>& items) {
+        std::copy(items.begin(), items.end(), nl.partner.begin() + base);
+      });
   const std::size_t npair = static_cast<std::size_t>(nl.row_start[n]);
   nl.history.assign(npair, ContactHistory{});
   nl.touching.assign(npair, 0);
@@ -404,36 +422,26 @@ void build_neighbours(const Model& model, State& state) {
   if (!model.meshes.empty()) {
     if (state.mesh_grids.size() != model.meshes.size()) build_triangle_grids(model, state, std::max(reach, 1e-12));
     // One pass, as the pairs above: (mesh, triangle) pairs into each thread's buffer.
-    std::fill(chunk_start.begin(), chunk_start.end(), 0);
-#pragma omp parallel num_threads(team)
-    {
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const std::int64_t first = count * t / nt, last = count * (t + 1) / nt;
-      std::vector<std::int32_t>& mine = nl.build_scratch[static_cast<std::size_t>(t)];
-      mine.clear();
-      std::vector<std::int32_t> seen;
-      for (std::int64_t i = first; i < last; ++i) {
-        for_candidate_triangles(model, state, x[i], r[i] + skin, seen, [&](std::int32_t m, std::int32_t tri) {
-          mine.push_back(m);
-          mine.push_back(tri);
+    std::vector<std::vector<std::int32_t>> seen(static_cast<std::size_t>(team));
+    rows_in_one_pass(
+        count, team, 2, nl.build_scratch, tc.row_start,
+        [&](std::int64_t i, int t, std::vector<std::int32_t>& out) {
+          for_candidate_triangles(model, state, x[i], r[i] + skin, seen[static_cast<std::size_t>(t)],
+                                  [&](std::int32_t m, std::int32_t tri) {
+                                    out.push_back(m);
+                                    out.push_back(tri);
+                                  });
+        },
+        [&](std::int64_t items) {
+          tc.mesh.resize(static_cast<std::size_t>(items));
+          tc.triangle.resize(static_cast<std::size_t>(items));
+        },
+        [&](std::int64_t base, const std::vector<std::int32_t>& items) {
+          for (std::size_t q = 0; q < items.size() / 2; ++q) {
+            tc.mesh[static_cast<std::size_t>(base) + q] = items[2 * q];
+            tc.triangle[static_cast<std::size_t>(base) + q] = items[2 * q + 1];
+          }
         });
-        tc.row_start[static_cast<std::size_t>(i) + 1] = static_cast<std::int32_t>(mine.size() / 2);
-      }
-      chunk_start[static_cast<std::size_t>(t) + 1] = static_cast<std::int64_t>(mine.size() / 2);
-#pragma omp barrier
-#pragma omp single
-      {
-        for (int u = 0; u < nt; ++u) chunk_start[static_cast<std::size_t>(u) + 1] += chunk_start[static_cast<std::size_t>(u)];
-        tc.mesh.resize(static_cast<std::size_t>(chunk_start[static_cast<std::size_t>(nt)]));
-        tc.triangle.resize(tc.mesh.size());
-      }
-      const std::int64_t base = chunk_start[static_cast<std::size_t>(t)];
-      for (std::int64_t i = first; i < last; ++i) tc.row_start[static_cast<std::size_t>(i) + 1] += static_cast<std::int32_t>(base);
-      for (std::size_t q = 0; q < mine.size() / 2; ++q) {
-        tc.mesh[static_cast<std::size_t>(base) + q] = mine[2 * q];
-        tc.triangle[static_cast<std::size_t>(base) + q] = mine[2 * q + 1];
-      }
-    }
   }
 
   // 5. Spheres that may touch a wall before the next build: a plane within radius + skin (a

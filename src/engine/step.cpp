@@ -618,90 +618,88 @@ std::int64_t plane_thread(const Model& model, State& s, int thread, int nt) {
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   std::int64_t overflow = 0;
-  {
-    PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, thread);
-    const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
-    int nb = 0;
-    auto flush = [&] {
-      plane_batch<kRolling>(b, nb, fn_floor, dt);
-      for (int l = 0; l < nb;) {
-        const std::int32_t i = b.sphere[l];
-        Vec3 f{}, t{};
-        for (; l < nb && b.sphere[l] == i; ++l) {
-          WallContact& wc = slots[static_cast<std::size_t>(i) * kMaxWallContacts + static_cast<std::size_t>(b.slot[l])];
-          wc.wall = b.plane[l];
-          wc.triangle = -1;
-          wc.normal = {b.nx[l], b.ny[l], b.nz[l]};
-          wc.history.shear = {b.sx[l], b.sy[l], b.sz[l]};
-          wc.history.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
-          f += Vec3{b.fx[l], b.fy[l], b.fz[l]};
-          t += Vec3{b.tx[l], b.ty[l], b.tz[l]};
-        }
-        force[i] += f;
-        torque[i] += t;
+  PlaneBatch& b = thread_batch<PlaneBatch>(nl.batch_storage, thread);
+  const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
+  int nb = 0;
+  auto flush = [&] {
+    plane_batch<kRolling>(b, nb, fn_floor, dt);
+    for (int l = 0; l < nb;) {
+      const std::int32_t i = b.sphere[l];
+      Vec3 f{}, t{};
+      for (; l < nb && b.sphere[l] == i; ++l) {
+        WallContact& wc = slots[static_cast<std::size_t>(i) * kMaxWallContacts + static_cast<std::size_t>(b.slot[l])];
+        wc.wall = b.plane[l];
+        wc.triangle = -1;
+        wc.normal = {b.nx[l], b.ny[l], b.nz[l]};
+        wc.history.shear = {b.sx[l], b.sy[l], b.sz[l]};
+        wc.history.roll_torque = {b.mx[l], b.my[l], b.mz[l]};
+        f += Vec3{b.fx[l], b.fy[l], b.fz[l]};
+        t += Vec3{b.tx[l], b.ty[l], b.tz[l]};
       }
-      nb = 0;
-    };
-    for (std::int64_t a = a_lo; a < a_hi; ++a) {
-      if (nb + kMaxWallContacts > kPlaneBatch) flush();
-      const std::int32_t i = active[a];
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      const WallContact* old = slots + static_cast<std::size_t>(i) * kMaxWallContacts;
-      const int old_count = held[i];
-      int fresh = 0;
-      for (int p = 0; p < nplane; ++p) {
-        const Plane& pl = planes[p];
-        const double d = dot(xi - pl.point, pl.normal);
-        // One-sided: a sphere more than a radius behind the plane is not its business.
-        if (d >= ri || d <= -ri) continue;
-        if (fresh == kMaxWallContacts) {
-          ++overflow;
-          continue;
-        }
-        // History: the slot this plane held last step (a plane's normal never turns, so the
-        // sweep's second, turned-normal match cannot apply).
-        int match = -1;
-        for (int o = 0; o < old_count; ++o)
-          if (old[o].wall == p && old[o].triangle == -1) {
-            match = o;
-            break;
-          }
-        const ContactHistory h = match >= 0 ? old[match].history : ContactHistory{};
-        const PairCoefficients& c = model.pair(mat[i], pl.material);
-        b.sphere[nb] = i;
-        b.plane[nb] = p;
-        b.slot[nb] = fresh;
-        b.nx[nb] = pl.normal.x;
-        b.ny[nb] = pl.normal.y;
-        b.nz[nb] = pl.normal.z;
-        b.dist[nb] = d;
-        b.r[nb] = ri;
-        b.m[nb] = mass[i];
-        b.vx[nb] = v[i].x;
-        b.vy[nb] = v[i].y;
-        b.vz[nb] = v[i].z;
-        b.wx[nb] = w[i].x;
-        b.wy[nb] = w[i].y;
-        b.wz[nb] = w[i].z;
-        b.e_star[nb] = c.e_star;
-        b.g_star[nb] = c.g_star;
-        b.beta[nb] = c.beta;
-        b.mu[nb] = c.friction;
-        b.mu_r[nb] = c.rolling_friction;
-        b.sx[nb] = h.shear.x;
-        b.sy[nb] = h.shear.y;
-        b.sz[nb] = h.shear.z;
-        b.mx[nb] = h.roll_torque.x;
-        b.my[nb] = h.roll_torque.y;
-        b.mz[nb] = h.roll_torque.z;
-        ++nb;
-        ++fresh;
-      }
-      held[i] = static_cast<std::uint8_t>(fresh);
+      force[i] += f;
+      torque[i] += t;
     }
-    if (nb > 0) flush();
+    nb = 0;
+  };
+  for (std::int64_t a = a_lo; a < a_hi; ++a) {
+    if (nb + kMaxWallContacts > kPlaneBatch) flush();
+    const std::int32_t i = active[a];
+    const Vec3 xi = x[i];
+    const double ri = r[i];
+    const WallContact* old = slots + static_cast<std::size_t>(i) * kMaxWallContacts;
+    const int old_count = held[i];
+    int fresh = 0;
+    for (int p = 0; p < nplane; ++p) {
+      const Plane& pl = planes[p];
+      const double d = dot(xi - pl.point, pl.normal);
+      // One-sided: a sphere more than a radius behind the plane is not its business.
+      if (d >= ri || d <= -ri) continue;
+      if (fresh == kMaxWallContacts) {
+        ++overflow;
+        continue;
+      }
+      // History: the slot this plane held last step (a plane's normal never turns, so the
+      // sweep's second, turned-normal match cannot apply).
+      int match = -1;
+      for (int o = 0; o < old_count; ++o)
+        if (old[o].wall == p && old[o].triangle == -1) {
+          match = o;
+          break;
+        }
+      const ContactHistory h = match >= 0 ? old[match].history : ContactHistory{};
+      const PairCoefficients& c = model.pair(mat[i], pl.material);
+      b.sphere[nb] = i;
+      b.plane[nb] = p;
+      b.slot[nb] = fresh;
+      b.nx[nb] = pl.normal.x;
+      b.ny[nb] = pl.normal.y;
+      b.nz[nb] = pl.normal.z;
+      b.dist[nb] = d;
+      b.r[nb] = ri;
+      b.m[nb] = mass[i];
+      b.vx[nb] = v[i].x;
+      b.vy[nb] = v[i].y;
+      b.vz[nb] = v[i].z;
+      b.wx[nb] = w[i].x;
+      b.wy[nb] = w[i].y;
+      b.wz[nb] = w[i].z;
+      b.e_star[nb] = c.e_star;
+      b.g_star[nb] = c.g_star;
+      b.beta[nb] = c.beta;
+      b.mu[nb] = c.friction;
+      b.mu_r[nb] = c.rolling_friction;
+      b.sx[nb] = h.shear.x;
+      b.sy[nb] = h.shear.y;
+      b.sz[nb] = h.shear.z;
+      b.mx[nb] = h.roll_torque.x;
+      b.my[nb] = h.roll_torque.y;
+      b.mz[nb] = h.roll_torque.z;
+      ++nb;
+      ++fresh;
+    }
+    held[i] = static_cast<std::uint8_t>(fresh);
   }
+  if (nb > 0) flush();
   return overflow;
 }
 
@@ -731,86 +729,84 @@ std::int64_t mesh_thread(const Model& model, State& s, int thread, int nt) {
   std::int64_t overflow = 0;
   const bool posed = s.mesh_pose.size() == nmesh;
   const MeshPose* poses = s.mesh_pose.data();
-  {
-    MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(thread) * nmesh;
-    const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
-    for (std::int64_t a = a_lo; a < a_hi; ++a) {
-      const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
-      Vec3 f{}, t{};
-      WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
-      WallSweep sweep{model, s, static_cast<std::size_t>(i), slots, s.wall_count[i], dt, options};
-      for (int p = 0; p < nplane; ++p) {
-        const Plane& pl = model.planes[static_cast<std::size_t>(p)];
-        const double d = dot(sweep.xi - pl.point, pl.normal);
-        // One-sided: a sphere more than a radius behind the plane is not its business.
-        if (d >= sweep.ri || d <= -sweep.ri) continue;
-        sweep.add({p, -1, d, sweep.xi - d * pl.normal, pl.normal}, pl.material, Vec3{}, Vec3{}, f, t);
-      }
-      if (have_candidates && tc.row_start[i] != tc.row_start[i + 1]) {
-        // Mesh contacts go through the double-push filter, so collect them first.
-        alignas(WallCandidate) unsigned char storage[sizeof(WallCandidate) * kMaxCandidates];
-        WallCandidate* cand = reinterpret_cast<WallCandidate*>(storage);
-        int nc = 0;
-        for (std::int32_t q = tc.row_start[i]; q < tc.row_start[i + 1]; ++q) {
-          const std::size_t mi = static_cast<std::size_t>(tc.mesh[q]);
-          const TriangleMesh& mesh = model.meshes[mi];
-          const auto& tri = mesh.triangles[static_cast<std::size_t>(tc.triangle[q])];
-          const Vec3* vtx = mesh.vertices.data();
-          if (!posed || !mesh.kinematics.moves()) {
-            const ClosestPoint cp = closest_point_on_triangle(sweep.xi, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-            const Vec3 d = sweep.xi - cp.point;
-            const double d2 = norm2(d);
-            if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
-            const double dist = std::sqrt(d2);
-            if (nc == kMaxCandidates) {
-              ++overflow;
-              break;
-            }
-            new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
-          } else {
-            const MeshPose& pose = poses[mi];
-            const Vec3 x0 = rotate_inverse(pose.rotation, sweep.xi - pose.translation);
-            const ClosestPoint cp = closest_point_on_triangle(x0, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-            const Vec3 d = x0 - cp.point;
-            const double d2 = norm2(d);
-            if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
-            const double dist = std::sqrt(d2);
-            if (nc == kMaxCandidates) {
-              ++overflow;
-              break;
-            }
-            new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist,
-                                            rotate(pose.rotation, cp.point) + pose.translation,
-                                            rotate(pose.rotation, d / dist)};
-          }
-        }
-        nc = filter_wall_candidates(cand, nc, 1e-9 * sweep.ri);
-        for (int q = 0; q < nc; ++q) {
-          const std::size_t mi = static_cast<std::size_t>(cand[q].wall - nplane);
-          const TriangleMesh& mesh = model.meshes[mi];
-          Vec3 wall_velocity{}, wall_omega{};
-          if (posed && mesh.kinematics.kinematic()) {
-            wall_omega = poses[mi].omega;
-            Vec3 normal_rest{};
-            if (mesh.kinematics.has_belt()) {
-              const auto& tri = mesh.triangles[static_cast<std::size_t>(cand[q].triangle)];
-              const Vec3* vtx = mesh.vertices.data();
-              normal_rest = normalized(cross(vtx[tri[1]] - vtx[tri[0]], vtx[tri[2]] - vtx[tri[0]]));
-            }
-            wall_velocity = wall_velocity_at(mesh.kinematics, poses[mi], normal_rest, cand[q].point);
-          }
-          const ContactForces cf = sweep.add(cand[q], mesh.material, wall_velocity, wall_omega, f, t);
-          const Vec3 arm = sweep.xi - (posed ? poses[mi].centre : Vec3{});
-          mine[mi].force -= cf.force_on_i;
-          mine[mi].torque -= cross(arm, cf.force_on_i) + cf.torque_i;
-        }
-      }
-      overflow += sweep.overflow;
-      for (int q = 0; q < sweep.nfresh; ++q) slots[q] = sweep.fresh[q];
-      s.wall_count[i] = static_cast<std::uint8_t>(sweep.nfresh);
-      s.force[i] += f;
-      s.torque[i] += t;
+  MeshLoad* mine = s.mesh_load_partial.data() + static_cast<std::size_t>(thread) * nmesh;
+  const auto [a_lo, a_hi] = owned_active(s, n, thread, nt);
+  for (std::int64_t a = a_lo; a < a_hi; ++a) {
+    const std::int64_t i = s.wall_active[static_cast<std::size_t>(a)];
+    Vec3 f{}, t{};
+    WallContact* slots = &s.wall_contacts[static_cast<std::size_t>(i) * kMaxWallContacts];
+    WallSweep sweep{model, s, static_cast<std::size_t>(i), slots, s.wall_count[i], dt, options};
+    for (int p = 0; p < nplane; ++p) {
+      const Plane& pl = model.planes[static_cast<std::size_t>(p)];
+      const double d = dot(sweep.xi - pl.point, pl.normal);
+      // One-sided: a sphere more than a radius behind the plane is not its business.
+      if (d >= sweep.ri || d <= -sweep.ri) continue;
+      sweep.add({p, -1, d, sweep.xi - d * pl.normal, pl.normal}, pl.material, Vec3{}, Vec3{}, f, t);
     }
+    if (have_candidates && tc.row_start[i] != tc.row_start[i + 1]) {
+      // Mesh contacts go through the double-push filter, so collect them first.
+      alignas(WallCandidate) unsigned char storage[sizeof(WallCandidate) * kMaxCandidates];
+      WallCandidate* cand = reinterpret_cast<WallCandidate*>(storage);
+      int nc = 0;
+      for (std::int32_t q = tc.row_start[i]; q < tc.row_start[i + 1]; ++q) {
+        const std::size_t mi = static_cast<std::size_t>(tc.mesh[q]);
+        const TriangleMesh& mesh = model.meshes[mi];
+        const auto& tri = mesh.triangles[static_cast<std::size_t>(tc.triangle[q])];
+        const Vec3* vtx = mesh.vertices.data();
+        if (!posed || !mesh.kinematics.moves()) {
+          const ClosestPoint cp = closest_point_on_triangle(sweep.xi, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+          const Vec3 d = sweep.xi - cp.point;
+          const double d2 = norm2(d);
+          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
+          const double dist = std::sqrt(d2);
+          if (nc == kMaxCandidates) {
+            ++overflow;
+            break;
+          }
+          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
+        } else {
+          const MeshPose& pose = poses[mi];
+          const Vec3 x0 = rotate_inverse(pose.rotation, sweep.xi - pose.translation);
+          const ClosestPoint cp = closest_point_on_triangle(x0, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+          const Vec3 d = x0 - cp.point;
+          const double d2 = norm2(d);
+          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
+          const double dist = std::sqrt(d2);
+          if (nc == kMaxCandidates) {
+            ++overflow;
+            break;
+          }
+          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist,
+                                          rotate(pose.rotation, cp.point) + pose.translation,
+                                          rotate(pose.rotation, d / dist)};
+        }
+      }
+      nc = filter_wall_candidates(cand, nc, 1e-9 * sweep.ri);
+      for (int q = 0; q < nc; ++q) {
+        const std::size_t mi = static_cast<std::size_t>(cand[q].wall - nplane);
+        const TriangleMesh& mesh = model.meshes[mi];
+        Vec3 wall_velocity{}, wall_omega{};
+        if (posed && mesh.kinematics.kinematic()) {
+          wall_omega = poses[mi].omega;
+          Vec3 normal_rest{};
+          if (mesh.kinematics.has_belt()) {
+            const auto& tri = mesh.triangles[static_cast<std::size_t>(cand[q].triangle)];
+            const Vec3* vtx = mesh.vertices.data();
+            normal_rest = normalized(cross(vtx[tri[1]] - vtx[tri[0]], vtx[tri[2]] - vtx[tri[0]]));
+          }
+          wall_velocity = wall_velocity_at(mesh.kinematics, poses[mi], normal_rest, cand[q].point);
+        }
+        const ContactForces cf = sweep.add(cand[q], mesh.material, wall_velocity, wall_omega, f, t);
+        const Vec3 arm = sweep.xi - (posed ? poses[mi].centre : Vec3{});
+        mine[mi].force -= cf.force_on_i;
+        mine[mi].torque -= cross(arm, cf.force_on_i) + cf.torque_i;
+      }
+    }
+    overflow += sweep.overflow;
+    for (int q = 0; q < sweep.nfresh; ++q) slots[q] = sweep.fresh[q];
+    s.wall_count[i] = static_cast<std::uint8_t>(sweep.nfresh);
+    s.force[i] += f;
+    s.torque[i] += t;
   }
   return overflow;
 }
@@ -1086,10 +1082,10 @@ void compute_forces(const Model& model, State& s) {
   }
   if (s.bodies.count() > 0) place_body_spheres(s);
   update_mesh_poses(model, s, s.time);
-  if (neighbour_list_stale(s)) build_neighbours(model, s);
+  if (neighbour_list_stale(s)) timed(s, Stage::kNeighbours, [&] { build_neighbours(model, s); });
   // Set-up forces only: a bond must not take a step's increment here.
-  pair_stage(model, s);
-  wall_stage(model, s);
+  timed(s, Stage::kPairs, [&] { pair_stage(model, s); });
+  timed(s, Stage::kWalls, [&] { wall_stage(model, s); });
   if (!s.loads.empty()) load_stage(s);
   if (s.bodies.count() > 0) body_force_sum(model.gravity, s);
   // Bond forces at set-up are what the bonds hold (zero when they are born).
