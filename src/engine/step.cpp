@@ -753,33 +753,23 @@ std::int64_t mesh_thread(const Model& model, State& s, int thread, int nt) {
         const TriangleMesh& mesh = model.meshes[mi];
         const auto& tri = mesh.triangles[static_cast<std::size_t>(tc.triangle[q])];
         const Vec3* vtx = mesh.vertices.data();
-        if (!posed || !mesh.kinematics.moves()) {
-          const ClosestPoint cp = closest_point_on_triangle(sweep.xi, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-          const Vec3 d = sweep.xi - cp.point;
-          const double d2 = norm2(d);
-          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
-          const double dist = std::sqrt(d2);
-          if (nc == kMaxCandidates) {
-            ++overflow;
-            break;
-          }
-          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist, cp.point, d / dist};
-        } else {
-          const MeshPose& pose = poses[mi];
-          const Vec3 x0 = rotate_inverse(pose.rotation, sweep.xi - pose.translation);
-          const ClosestPoint cp = closest_point_on_triangle(x0, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-          const Vec3 d = x0 - cp.point;
-          const double d2 = norm2(d);
-          if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
-          const double dist = std::sqrt(d2);
-          if (nc == kMaxCandidates) {
-            ++overflow;
-            break;
-          }
-          new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist,
-                                          rotate(pose.rotation, cp.point) + pose.translation,
-                                          rotate(pose.rotation, d / dist)};
+        // A moving mesh is queried in its rest frame (above); a static one where it is.
+        const bool moving = posed && mesh.kinematics.moves();
+        const MeshPose& pose = poses[moving ? mi : 0];
+        const Vec3 x0 = moving ? rotate_inverse(pose.rotation, sweep.xi - pose.translation) : sweep.xi;
+        const ClosestPoint cp = closest_point_on_triangle(x0, vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+        const Vec3 d = x0 - cp.point;
+        const double d2 = norm2(d);
+        if (d2 >= sweep.ri * sweep.ri || d2 == 0.0) continue;
+        const double dist = std::sqrt(d2);
+        if (nc == kMaxCandidates) {
+          ++overflow;
+          break;
         }
+        const Vec3 normal = d / dist;
+        new (&cand[nc++]) WallCandidate{nplane + tc.mesh[q], tc.triangle[q], dist,
+                                        moving ? rotate(pose.rotation, cp.point) + pose.translation : cp.point,
+                                        moving ? rotate(pose.rotation, normal) : normal};
       }
       nc = filter_wall_candidates(cand, nc, 1e-9 * sweep.ri);
       for (int q = 0; q < nc; ++q) {
