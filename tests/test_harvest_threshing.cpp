@@ -227,6 +227,8 @@ TEST(HarvestThreshing, BadInputExitsTwo) {
   expect_bad("--set threshing.joint_rate_coefficient=-0.1", "threshing.joint_rate_coefficient");
   expect_bad("--set threshing.empty_fraction=0", "threshing.empty_fraction");
   expect_bad("--drum-rpm -666", "drum speed must be > 0");
+  expect_bad("--set threshing.entrance_width=0.1", "threshing.entrance_width");    // narrower than the belt
+  expect_bad("--set threshing.entrance_height=0.03", "threshing.entrance_height");  // lower than the feed layer
   expect_bad("--set 'threshing.box_edges=[0.0, 0.2, 0.1, 0.3, 0.4, 0.6]'", "boxes overlap");
   // A concave that reaches into the drum (a cylinder of 0.1 m round the axis).
   const CliRun mesh = run_wheatdem("mesh cylinder --set radius=0.1 --set length=0.6 --out inner.stl", dir.path());
@@ -280,4 +282,46 @@ TEST(HarvestThreshing, AVaneGapNarrowerThanASphereIsWarned) {
 TEST(HarvestThreshing, OverlapLimitAllowsJamsAndCanBeSet) {
   EXPECT_DOUBLE_EQ(harvest::build_threshing({}, {"threshing.vtk=false"}).model.checks.overlap_ratio, 1.0);
   EXPECT_DOUBLE_EQ(harvest::build_threshing({}, {"threshing.vtk=false", "checks.overlap_ratio=0.5"}).model.checks.overlap_ratio, 0.5);
+}
+
+// The entrance wall closes the housing's cross-section at y = -0.01 m except for the feed
+// opening over the belt: its area is the housing's section less the opening, a point in the
+// feed layer is open, and the drum's axis and the space under the belt are closed. Off, there
+// is no wall.
+TEST(HarvestThreshing, EntranceWallLeavesOnlyTheFeedOpening) {
+  const io::Scenario sc = harvest::build_threshing({}, {"threshing.vtk=false"});
+  const harvest::ThreshingParameters p;  // the defaults the scenario was built with
+  const TriangleMesh* wall = nullptr;
+  for (const TriangleMesh& m : sc.model.meshes)
+    if (m.name == "entrance") wall = &m;
+  ASSERT_NE(wall, nullptr);
+  for (const Vec3& v : wall->vertices) EXPECT_DOUBLE_EQ(v.y, -0.01);
+  // Covered: a point in the wall's plane inside one of its triangles (x, z barycentric test).
+  auto covered = [&](double x, double z) {
+    for (const auto& t : wall->triangles) {
+      const Vec3 &a = wall->vertices[t[0]], &b = wall->vertices[t[1]], &c = wall->vertices[t[2]];
+      const double d = (b.x - a.x) * (c.z - a.z) - (c.x - a.x) * (b.z - a.z);
+      const double u = ((b.x - x) * (c.z - z) - (c.x - x) * (b.z - z)) / d;
+      const double v = ((c.x - x) * (a.z - z) - (a.x - x) * (c.z - z)) / d;
+      if (u >= 0.0 && v >= 0.0 && u + v <= 1.0) return true;
+    }
+    return false;
+  };
+  double area = 0.0;  // m^2
+  for (const auto& t : wall->triangles) {
+    const Vec3 &a = wall->vertices[t[0]], &b = wall->vertices[t[1]], &c = wall->vertices[t[2]];
+    area += 0.5 * std::fabs((b.x - a.x) * (c.z - a.z) - (c.x - a.x) * (b.z - a.z));
+  }
+  const double floor = -(p.concave_radius + p.concave_rib_thickness + 0.005) - p.box_depth;
+  const double section = 2.0 * p.housing_half_width * (p.housing_top - floor);
+  const double opening = p.entrance_width * (p.entrance_height + 0.01);  // from 10 mm under the belt
+  EXPECT_NEAR(area, section - opening, 1e-12);
+  EXPECT_FALSE(covered(0.0, p.belt_height + 0.5 * p.feed_layer));        // the feed passes
+  EXPECT_FALSE(covered(0.5 * p.belt_width - 0.005, p.belt_height + 1e-3));  // at the feed box's edge too
+  EXPECT_TRUE(covered(0.0, 0.0));                                         // the drum's axis
+  EXPECT_TRUE(covered(0.0, p.belt_height + p.entrance_height + 0.01));    // over the opening
+  EXPECT_TRUE(covered(0.0, p.belt_height - 0.02));                        // under the belt
+  EXPECT_TRUE(covered(0.5 * p.entrance_width + 0.01, p.belt_height + 0.01));  // beside the opening
+  const io::Scenario open = harvest::build_threshing({}, {"threshing.vtk=false", "threshing.entrance_wall=false"});
+  for (const TriangleMesh& m : open.model.meshes) EXPECT_NE(m.name, "entrance");
 }

@@ -34,7 +34,7 @@ const std::vector<std::string> kKeys = {
     "belt_speed",   "belt_width",   "belt_length",   "belt_height",     "feed_layer",       "box_edges",
     "box_depth",    "exit_length",  "housing_half_width", "housing_top", "drum_file",       "concave_file",
     "cover_file",   "belt_file",    "housing_file", "joint_strength_factor", "joint_rate_coefficient",
-    "joint_reference_speed", "until_empty", "empty_fraction"};
+    "joint_reference_speed", "until_empty", "empty_fraction", "entrance_wall", "entrance_width", "entrance_height"};
 
 // A part from a file, or the generator's; the file's folder is the scenario's.
 std::string part_source(const std::string& file, const std::string& generator, const std::string& dims,
@@ -121,6 +121,9 @@ ThreshingParameters read_threshing_parameters(const toml::table& table, const st
   p.belt_length = r.number("belt_length", p.belt_length, positive("m"));
   p.belt_height = r.number("belt_height", p.belt_height, NumberRule{"m"});
   p.feed_layer = r.number("feed_layer", p.feed_layer, positive("m"));
+  p.entrance_wall = r.boolean("entrance_wall", p.entrance_wall);
+  p.entrance_width = r.number("entrance_width", p.entrance_width, positive("m"));
+  p.entrance_height = r.number("entrance_height", p.entrance_height, positive("m"));
   p.box_depth = r.number("box_depth", p.box_depth, positive("m"));
   p.exit_length = r.number("exit_length", p.exit_length, positive("m"));
   p.housing_half_width = r.number("housing_half_width", p.housing_half_width, positive("m"));
@@ -141,6 +144,24 @@ ThreshingParameters read_threshing_parameters(const toml::table& table, const st
     r.fail("belt_height", fmt::format("the belt's feed layer z in [{}, {}] m must lie between the concave (z > {} m) "
                                       "and the drum core (z < {} m)",
                                       p.belt_height, p.belt_height + p.feed_layer, -p.concave_radius, -p.core_radius));
+  if (p.entrance_wall) {
+    // The plants must pass the opening: the feed box is the belt less 5 mm a side, the feed
+    // layer high.
+    if (!(p.entrance_width >= p.belt_width))
+      r.fail("entrance_width", fmt::format("the entrance opening ({} m) must be at least the belt's width ({} m): the "
+                                           "plants are laid across the belt",
+                                           p.entrance_width, p.belt_width));
+    if (!(p.entrance_width < 2.0 * p.housing_half_width))
+      r.fail("entrance_width", fmt::format("the entrance opening ({} m) must be narrower than the housing ({} m)",
+                                           p.entrance_width, 2.0 * p.housing_half_width));
+    if (!(p.entrance_height > p.feed_layer))
+      r.fail("entrance_height", fmt::format("the entrance opening ({} m above the belt) must be higher than the feed "
+                                            "layer ({} m)",
+                                            p.entrance_height, p.feed_layer));
+    if (!(p.belt_height + p.entrance_height < p.housing_top))
+      r.fail("entrance_height", fmt::format("the entrance opening reaches z = {} m, above the housing's top ({} m)",
+                                            p.belt_height + p.entrance_height, p.housing_top));
+  }
   if (r.has("box_edges")) {
     const toml::array* a = r.find("box_edges")->as_array();
     if (!a || a->size() != 6) r.fail("box_edges", "expected 6 y values (m), ascending: the edges of the five boxes");
@@ -224,6 +245,18 @@ poisson_ratio = 0.45
                                fmt::format("length = {}, width = {}, height = {}", 2.0 * hw, y_hi - y_lo, p.housing_top - floor),
                                base_dir),
                    p.housing_file.empty() ? 0.5 * (y_lo + y_hi) : 0.0, p.housing_file.empty() ? floor : 0.0);
+  if (p.entrance_wall) {
+    // A wall across the housing (floor to top) at y = y_wall, with a rectangular opening over
+    // the belt: 8 vertices, the outer rectangle then the opening, 8 triangles round the frame.
+    // 10 mm in front of the drum's end: no rod passes it, and a sphere cannot be pinched there.
+    const double y_wall = -0.01;  // m
+    const double ox = 0.5 * p.entrance_width, z0 = p.belt_height - 0.01, z1 = p.belt_height + p.entrance_height;
+    t += fmt::format("\n[[mesh]]\nname = \"entrance\"\nmaterial = \"steel\"\n"
+                     "vertices = [[{0}, {2}, {3}], [{1}, {2}, {3}], [{1}, {2}, {4}], [{0}, {2}, {4}], "
+                     "[{5}, {2}, {7}], [{6}, {2}, {7}], [{6}, {2}, {8}], [{5}, {2}, {8}]]\n"
+                     "triangles = [[0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]]\n",
+                     -hw, hw, y_wall, floor, p.housing_top, -ox, ox, z0, z1);
+  }
   // The feed: plants lying along +y (ear first) on the belt, moving with it.
   const double margin = 0.005;  // m between the feed box and the belt's edges
   t += fmt::format(R"(

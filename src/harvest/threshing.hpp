@@ -62,6 +62,12 @@ struct ThreshingParameters {
   double belt_length = 1.0;         // m: holds a cut plant (~0.7 m)
   double belt_height = -0.135;      // m, z of the belt's surface
   double feed_layer = 0.04;         // m, height of the box the plants are laid in
+  // The entrance: a wall across the housing 10 mm in front of the drum (y = -0.01 m), open only
+  // where the belt carries the plants in. Without it the rods throw freed grain back out over
+  // the belt (3 % of the grain at 1110 rpm, docs/harvest-threshing.md).
+  bool entrance_wall = true;
+  double entrance_width = 0.14;     // m, x: the opening, centred on the belt (>= belt_width)
+  double entrance_height = 0.08;    // m, z: the opening above the belt's surface (> feed_layer)
   // Boxes, exit, housing.
   std::vector<double> box_edges;    // m, 6 ascending y; default 5 equal boxes over the drum
   double box_depth = 0.1;           // m below the concave's outer surface

@@ -150,9 +150,10 @@ struct Accounting {
   }
 
   // What is still inside: (grain free, grain on ear, impurity) mass and the grain counts.
+  // Of the free grain, what lies in front of the drum (y < 0): thrown back out of the entrance.
   struct Inside {
-    double free_kg = 0.0, on_ear_kg = 0.0, other_kg = 0.0;
-    std::int64_t free = 0, attached = 0;
+    double free_kg = 0.0, on_ear_kg = 0.0, other_kg = 0.0, upstream_free_kg = 0.0;
+    std::int64_t free = 0, attached = 0, upstream_free = 0;
   };
   Inside inside(const State& s) const {
     Inside in;
@@ -162,6 +163,10 @@ struct Accounting {
       if (g == grain) {
         in.free_kg += s.bodies.mass[b];
         ++in.free;
+        if (s.bodies.position[b].y < 0.0) {
+          in.upstream_free_kg += s.bodies.mass[b];
+          ++in.upstream_free;
+        }
       } else if (g == on_ear) {
         in.on_ear_kg += s.bodies.mass[b];
         ++in.attached;
@@ -275,6 +280,7 @@ void Accounting::finish(const State& s, const fs::path& dir, io::Json& summary) 
   t["grain_inside_kg"] = in.free_kg + in.on_ear_kg;
   t["grain_inside_free_kg"] = in.free_kg;
   t["grain_inside_attached_kg"] = in.on_ear_kg;
+  t["grain_inside_upstream_kg"] = in.upstream_free_kg;
   t["grain_leaked_kg"] = leaked;
   // Grain: placed = boxes + exit + inside + leaked, by mass (to round-off) and by count (exactly).
   t["grain_balance_error_kg"] = grain_placed_kg - (in_boxes + exit_free + exit_attached + in.free_kg + in.on_ear_kg + leaked);
@@ -285,6 +291,7 @@ void Accounting::finish(const State& s, const fs::path& dir, io::Json& summary) 
   counts["exit_attached"] = exit_att_n;
   counts["inside_free"] = in.free;
   counts["inside_attached"] = in.attached;
+  counts["inside_upstream"] = in.upstream_free;
   counts["leaked"] = leaked_n;
   counts["balance_error"] = grains_placed - (in_boxes_n + exit_free_n + exit_att_n + in.free + in.attached + leaked_n);
   t["grain_count"] = std::move(counts);
@@ -313,9 +320,9 @@ void Accounting::finish(const State& s, const fs::path& dir, io::Json& summary) 
     text += fmt::format("{:>3}  {:7.3f}  {:10.3f}  {:12.4f}  {:12.4f}\n", i + 1, grain_kg[i] * 1e3, impurity_kg[i] * 1e3,
                         rates.U_d[i], rates.U_m[i]);
   text += fmt::format("grain fed {:.3f} g ({} grains): in boxes {:.3f} g, exit free {:.3f} g, exit on the ear (unthreshed) "
-                      "{:.3f} g, inside {:.3f} g, leaked {:.3f} g\n",
+                      "{:.3f} g, inside {:.3f} g (of it free in front of the drum, y < 0: {:.3f} g), leaked {:.3f} g\n",
                       grain_placed_kg * 1e3, grains_placed, in_boxes * 1e3, exit_free * 1e3, exit_attached * 1e3,
-                      (in.free_kg + in.on_ear_kg) * 1e3, leaked * 1e3);
+                      (in.free_kg + in.on_ear_kg) * 1e3, in.upstream_free_kg * 1e3, leaked * 1e3);
   text += fmt::format("mass balance: placed {:.6f} g, error {:.3g} kg; grain count error {}\n", placed * 1e3,
                       placed - (all_removed + in.free_kg + in.on_ear_kg + in.other_kg),
                       grains_placed - (in_boxes_n + exit_free_n + exit_att_n + in.free + in.attached + leaked_n));
