@@ -7,16 +7,18 @@ for each variety, into one table (sweep.csv) and the plots of the paper's Figs. 
                              [--out results/threshing_sweep] [--set KEY=VALUE ...] [--threads N]
 
 Every point runs `wheatdem harvest threshing` into OUT/<variety>_<rpm>rpm_<feed>g/ and its
-wall time is recorded. The full 3 s, 200-300 g points take many hours each today
-(docs/harvest-threshing.md, "Cost"): pass --set threshing.duration=... and a smaller --feed to
-try the sweep on a reduced case.
+wall time is recorded. A full 3 s, 200 g point takes about an hour on two cores
+(docs/harvest-threshing.md, "Cost"), so the 27 points of three varieties take a day: pass
+--set threshing.duration=... and a smaller --feed to try the sweep on a reduced case.
 
   scripts/threshing-sweep.py --collect DIR[=LABEL] [DIR[=LABEL] ...] [--out OUT]
 
 makes the same table and plots from runs already made (each DIR a run's output folder, e.g. a
 `wheatdem run examples/threshing.toml --out DIR` resumed over several sessions), reading the
 variety, drum speed and feed from the scenario's name and the wall time from summary.json; a
-LABEL (e.g. "variation on") marks a run that differs in something else.
+LABEL (e.g. "variation on") marks a run that differs in something else. Without one, a run
+with plant variation, a joint option or an open entrance (runs whose settings predate the
+entrance_wall key had one) is labelled with it.
 """
 import argparse
 import csv
@@ -27,7 +29,7 @@ import sys
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
-exe = os.path.join(here, "..", "build", "wheatdem")
+exe = os.environ.get("WHEATDEM_BINARY", os.path.join(here, "..", "build", "wheatdem"))
 
 
 def bar_svg(title, categories, groups, values, y_label):
@@ -70,6 +72,7 @@ def row(variety, rpm, feed, label, summary, wall):
             **{f"U_d{i+1}": t["U_d"][i] for i in range(5)},
             **{f"U_m{i+1}": t["U_m"][i] for i in range(5)},
             "grain_exit_attached_kg": t["grain_exit_attached_kg"], "grain_inside_kg": t["grain_inside_kg"],
+            "grain_inside_upstream_kg": t.get("grain_inside_upstream_kg", ""),
             "mass_balance_error_kg": t["mass_balance_error_kg"], "simulated_s": summary.get("simulated_time_s"),
             "wall_time_s": round(wall, 1)}
 
@@ -90,6 +93,7 @@ def collect(specs):
             auto = [f"variation {st['variation']}"] if st["variation"] != "off" else []
             auto += [f"joint x {st['joint_strength_factor']:g}"] if st["joint_strength_factor"] != 1.0 else []
             auto += [f"joint C = {st['joint_rate_coefficient']:g}"] if st["joint_rate_coefficient"] > 0.0 else []
+            auto += ["open entrance"] if not st.get("entrance_wall", False) else []
             rows.append(row(st["variety"], st["drum_rpm"], st["feed_mass_kg"], label or ", ".join(auto), summary,
                             summary.get("wall_time_s", 0.0)))
             continue
@@ -163,7 +167,8 @@ def main():
                     sys.stderr.write(r.stdout)
                     sys.exit(r.returncode)
                 rows.append(row(variety, rpm, feed, "", json.load(open(os.path.join(d, "summary.json"))), wall))
-                print(f"{variety} {rpm:.0f} rpm {feed*1e3:.0f} g: U_o = {t['U_o']:.4f}  wall {wall:.0f} s", flush=True)
+                print(f"{variety} {rpm:.0f} rpm {feed*1e3:.0f} g: U_o = {rows[-1]['U_o']:.4f}  wall {wall:.0f} s",
+                      flush=True)
     with open(os.path.join(a.out, "sweep.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()

@@ -434,15 +434,18 @@ void install_threshing_accounting(io::Scenario& sc, const ThreshingParameters& p
   st["joint_reference_speed_m_per_s"] = p.joint_reference_speed;
   st["seed"] = static_cast<std::int64_t>(p.seed);
   st["until_empty"] = p.until_empty;
+  st["entrance_wall"] = p.entrance_wall;
   st["empty_fraction"] = p.empty_fraction;
   acc->until_empty = p.until_empty;
   acc->empty_fraction = p.empty_fraction;
   acc->feed_mass = p.feed_mass;
   acc->settings_line = fmt::format(
-      "{} at {} rpm, {} g asked over {} s, {} s simulated{}; variation {}, joint strength x {}, joint rate C = {}", p.variety,
-      p.drum_rpm, p.feed_mass * 1e3, p.feed_time, p.duration,
+      "{} at {} rpm, {} g asked over {} s, {} s simulated{}; variation {}, joint strength x {}, joint rate C = {}; entrance "
+      "{}",
+      p.variety, p.drum_rpm, p.feed_mass * 1e3, p.feed_time, p.duration,
       p.until_empty ? fmt::format(" at most (until at most {} of the grain is inside)", p.empty_fraction) : "", p.variation,
-      p.joint_strength_factor, p.joint_rate_coefficient);
+      p.joint_strength_factor, p.joint_rate_coefficient,
+      p.entrance_wall ? fmt::format("wall, opening {} x {} m", p.entrance_width, p.entrance_height) : std::string("open"));
   sc.observers.push_back(std::make_shared<AccountingObserver>(acc));
 }
 

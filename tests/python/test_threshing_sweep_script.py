@@ -42,7 +42,7 @@ def test_collect_reads_the_settings_and_labels_a_variant(tmp_path):
     path = tmp_path / "a" / "summary.json"
     s = json.load(open(path))
     s["threshing"]["settings"] = {"variety": "XKH9", "variation": "sampled", "drum_rpm": 888.0, "feed_mass_kg": 0.25,
-                                  "joint_strength_factor": 1.0, "joint_rate_coefficient": 0.1}
+                                  "joint_strength_factor": 1.0, "joint_rate_coefficient": 0.1, "entrance_wall": True}
     json.dump(s, open(path, "w"))
     out = tmp_path / "out"
     r = subprocess.run([sys.executable, SCRIPT, "--collect", str(tmp_path / "a"), "--out", str(out)],
@@ -59,3 +59,37 @@ def test_collect_refuses_a_run_it_cannot_place(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode != 0
     assert "is not named threshing_<variety>_<rpm>rpm_<feed>g" in r.stderr
+
+
+def test_collect_labels_an_open_entrance(tmp_path):
+    """A run without the entrance wall (or one from before the key) is marked, so that it is not
+    drawn as a point of the default machine."""
+    for name, wall in (("new", True), ("off", False), ("old", None)):
+        fake_run(tmp_path / name, "my_thresher", 0.85, 10.0)
+        path = tmp_path / name / "summary.json"
+        s = json.load(open(path))
+        s["threshing"]["settings"] = {"variety": "LM35", "variation": "off", "drum_rpm": 666.0, "feed_mass_kg": 0.2,
+                                      "joint_strength_factor": 1.0, "joint_rate_coefficient": 0.0}
+        if wall is not None:
+            s["threshing"]["settings"]["entrance_wall"] = wall
+        json.dump(s, open(path, "w"))
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, SCRIPT, "--collect"] + [str(tmp_path / n) for n in ("new", "off", "old")] +
+                       ["--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert [x["label"] for x in csv.DictReader(open(out / "sweep.csv"))] == ["", "open entrance", "open entrance"]
+
+
+def test_sweep_runs_each_point_and_tabulates_it(tmp_path, wheatdem_binary):
+    """The sweep itself (not --collect) on one tiny point: it runs the binary, reads the run's
+    summary and prints the point's U_o."""
+    out = tmp_path / "sweep"
+    r = subprocess.run([sys.executable, SCRIPT, "--varieties", "LM35", "--rpm", "666", "--feed", "0.2",
+                        "--set", "threshing.duration=2e-5", "--set", "threshing.vtk=false", "--threads", "1",
+                        "--out", str(out)], capture_output=True, text=True,
+                       env={**os.environ, "WHEATDEM_BINARY": str(wheatdem_binary)})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "LM35 666 rpm 200 g: U_o = 0.0000" in r.stdout
+    [x] = list(csv.DictReader(open(out / "sweep.csv")))
+    assert (x["variety"], x["drum_rpm"], x["feed_kg"], x["label"]) == ("LM35", "666.0", "0.2", "")
+    assert float(x["grain_inside_upstream_kg"]) == 0.0
