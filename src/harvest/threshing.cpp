@@ -249,7 +249,7 @@ poisson_ratio = 0.45
     // A wall across the housing (floor to top) at y = y_wall, with a rectangular opening over
     // the belt: 8 vertices, the outer rectangle then the opening, 8 triangles round the frame.
     // 10 mm in front of the drum's end: no rod passes it, and a sphere cannot be pinched there.
-    const double y_wall = -0.01;  // m
+    const double y_wall = ThreshingParameters::kEntranceWallY;  // m
     const double ox = 0.5 * p.entrance_width, z0 = p.belt_height - 0.01, z1 = p.belt_height + p.entrance_height;
     t += fmt::format("\n[[mesh]]\nname = \"entrance\"\nmaterial = \"steel\"\n"
                      "vertices = [[{0}, {2}, {3}], [{1}, {2}, {3}], [{1}, {2}, {4}], [{0}, {2}, {4}], "

@@ -65,6 +65,7 @@ struct ThreshingParameters {
   // The entrance: a wall across the housing 10 mm in front of the drum (y = -0.01 m), open only
   // where the belt carries the plants in. Without it the rods throw freed grain back out over
   // the belt (3 % of the grain at 1110 rpm, docs/harvest-threshing.md).
+  static constexpr double kEntranceWallY = -0.01;  // m: 10 mm clear of the first rods (they reach y = 0.3 mm)
   bool entrance_wall = true;
   double entrance_width = 0.14;     // m, x: the opening, centred on the belt (>= belt_width)
   double entrance_height = 0.08;    // m, z: the opening above the belt's surface (> feed_layer)

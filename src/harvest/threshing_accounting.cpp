@@ -41,6 +41,7 @@ struct Accounting {
   std::size_t exit_region = 5;
   std::size_t drum = 0;
   double omega = 0.0;  // rad/s about +y
+  double upstream_y = 0.0;  // m: free grain at y below this lies in front of the entrance
   // What was run (the [threshing] keys that set a sweep point), copied into the summary so that
   // a results folder says which point it is.
   io::Json settings = io::Json::object();
@@ -150,7 +151,8 @@ struct Accounting {
   }
 
   // What is still inside: (grain free, grain on ear, impurity) mass and the grain counts.
-  // Of the free grain, what lies in front of the drum (y < 0): thrown back out of the entrance.
+  // Of the free grain, what lies in front of the entrance (the wall, or y = 0 without one):
+  // thrown back out of it.
   struct Inside {
     double free_kg = 0.0, on_ear_kg = 0.0, other_kg = 0.0, upstream_free_kg = 0.0;
     std::int64_t free = 0, attached = 0, upstream_free = 0;
@@ -163,7 +165,7 @@ struct Accounting {
       if (g == grain) {
         in.free_kg += s.bodies.mass[b];
         ++in.free;
-        if (s.bodies.position[b].y < 0.0) {
+        if (s.bodies.position[b].y < upstream_y) {
           in.upstream_free_kg += s.bodies.mass[b];
           ++in.upstream_free;
         }
@@ -320,7 +322,7 @@ void Accounting::finish(const State& s, const fs::path& dir, io::Json& summary) 
     text += fmt::format("{:>3}  {:7.3f}  {:10.3f}  {:12.4f}  {:12.4f}\n", i + 1, grain_kg[i] * 1e3, impurity_kg[i] * 1e3,
                         rates.U_d[i], rates.U_m[i]);
   text += fmt::format("grain fed {:.3f} g ({} grains): in boxes {:.3f} g, exit free {:.3f} g, exit on the ear (unthreshed) "
-                      "{:.3f} g, inside {:.3f} g (of it free in front of the drum, y < 0: {:.3f} g), leaked {:.3f} g\n",
+                      "{:.3f} g, inside {:.3f} g (of it free in front of the entrance: {:.3f} g), leaked {:.3f} g\n",
                       grain_placed_kg * 1e3, grains_placed, in_boxes * 1e3, exit_free * 1e3, exit_attached * 1e3,
                       (in.free_kg + in.on_ear_kg) * 1e3, in.upstream_free_kg * 1e3, leaked * 1e3);
   text += fmt::format("mass balance: placed {:.6f} g, error {:.3g} kg; grain count error {}\n", placed * 1e3,
@@ -421,6 +423,7 @@ void install_threshing_accounting(io::Scenario& sc, const ThreshingParameters& p
   for (std::size_t m = 0; m < sc.model.meshes.size(); ++m)
     if (sc.model.meshes[m].name == "drum") acc->drum = m;
   acc->omega = p.drum_rpm * 2.0 * std::numbers::pi / 60.0;
+  acc->upstream_y = p.entrance_wall ? ThreshingParameters::kEntranceWallY : 0.0;
   io::Json& st = acc->settings;
   st["variety"] = p.variety;
   st["variation"] = p.variation;
