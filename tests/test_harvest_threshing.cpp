@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <regex>
 #include <string>
@@ -324,4 +325,38 @@ TEST(HarvestThreshing, EntranceWallLeavesOnlyTheFeedOpening) {
   EXPECT_TRUE(covered(0.5 * p.entrance_width + 0.01, p.belt_height + 0.01));  // beside the opening
   const io::Scenario open = harvest::build_threshing({}, {"threshing.vtk=false", "threshing.entrance_wall=false"});
   for (const TriangleMesh& m : open.model.meshes) EXPECT_NE(m.name, "entrance");
+}
+
+// Free grain in front of the entrance is counted apart: two loose grains laid on the housing's
+// floor beside the belt, one 0.3 m upstream and one in the 10 mm between the wall (y = -0.01 m)
+// and the drum. With the wall only the first is in front of it; without, both lie at y < 0.
+TEST(HarvestThreshing, GrainInFrontOfTheEntranceIsCountedApart) {
+  const ScratchDir dir("threshing_upstream");
+  const fs::path file = dir.path() / "upstream.toml";
+  {
+    std::ofstream f(file);
+    f << "[threshing]\n"
+         "[[body_template]]\nname = \"loose_grain\"\nspheres = [[0.0, 0.0, 0.0, 0.0015]]\nmaterial = \"steel\"\n"
+         "mass = 3.7e-5\n"
+         "[[bodies]]\ntemplate = \"loose_grain\"\ngroup = \"grain\"\n"
+         "positions = [[0.2, -0.3, -0.2785], [0.2, -0.005, -0.2785]]\n";
+  }
+  auto upstream = [&](const std::string& wall) {
+    io::Scenario sc = harvest::build_threshing(
+        file, small_threshing_case({"threshing.duration=0.002", "threshing.entrance_wall=" + wall}));
+    sc.threads = 1;
+    app::RunOptions o;
+    o.progress = false;
+    o.out_dir = dir.path() / ("res_" + wall);
+    const app::RunReport report = app::run_scenario(sc, o);
+    EXPECT_TRUE(report.ok) << report.failure;
+    const std::string s = slurp(o.out_dir / "summary.json");
+    return std::pair{json_value(s, "inside_upstream", "grain_count"), json_value(s, "grain_inside_upstream_kg")};
+  };
+  const auto [with_wall, with_wall_kg] = upstream("true");
+  EXPECT_EQ(with_wall, 1);
+  EXPECT_NEAR(with_wall_kg, 3.7e-5, 1e-12);
+  const auto [open, open_kg] = upstream("false");
+  EXPECT_EQ(open, 2);
+  EXPECT_NEAR(open_kg, 7.4e-5, 1e-12);
 }
