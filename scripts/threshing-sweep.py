@@ -17,8 +17,8 @@ makes the same table and plots from runs already made (each DIR a run's output f
 `wheatdem run examples/threshing.toml --out DIR` resumed over several sessions), reading the
 variety, drum speed and feed from the scenario's name and the wall time from summary.json; a
 LABEL (e.g. "variation on") marks a run that differs in something else. Without one, a run
-with plant variation, a joint option or an open entrance (runs whose settings predate the
-entrance_wall key had one) is labelled with it.
+with plant variation, a joint option or entrance_wall = false is labelled with it (runs made
+before the entrance wall existed had an open entrance but do not say so: label them).
 """
 import argparse
 import csv
@@ -93,7 +93,7 @@ def collect(specs):
             auto = [f"variation {st['variation']}"] if st["variation"] != "off" else []
             auto += [f"joint x {st['joint_strength_factor']:g}"] if st["joint_strength_factor"] != 1.0 else []
             auto += [f"joint C = {st['joint_rate_coefficient']:g}"] if st["joint_rate_coefficient"] > 0.0 else []
-            auto += ["open entrance"] if not st.get("entrance_wall", False) else []
+            auto += ["open entrance"] if st.get("entrance_wall") is False else []
             rows.append(row(st["variety"], st["drum_rpm"], st["feed_mass_kg"], label or ", ".join(auto), summary,
                             summary.get("wall_time_s", 0.0)))
             continue

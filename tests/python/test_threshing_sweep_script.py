@@ -62,8 +62,8 @@ def test_collect_refuses_a_run_it_cannot_place(tmp_path):
 
 
 def test_collect_labels_an_open_entrance(tmp_path):
-    """A run without the entrance wall (or one from before the key) is marked, so that it is not
-    drawn as a point of the default machine."""
+    """A run without the entrance wall is marked, so that it is not drawn as a point of the
+    default machine; a run whose settings do not say is not guessed at."""
     for name, wall in (("new", True), ("off", False), ("old", None)):
         fake_run(tmp_path / name, "my_thresher", 0.85, 10.0)
         path = tmp_path / name / "summary.json"
@@ -77,7 +77,7 @@ def test_collect_labels_an_open_entrance(tmp_path):
     r = subprocess.run([sys.executable, SCRIPT, "--collect"] + [str(tmp_path / n) for n in ("new", "off", "old")] +
                        ["--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert [x["label"] for x in csv.DictReader(open(out / "sweep.csv"))] == ["", "open entrance", "open entrance"]
+    assert [x["label"] for x in csv.DictReader(open(out / "sweep.csv"))] == ["", "open entrance", ""]
 
 
 def test_sweep_runs_each_point_and_tabulates_it(tmp_path, wheatdem_binary):
