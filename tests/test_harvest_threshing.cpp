@@ -296,7 +296,7 @@ TEST(HarvestThreshing, EntranceWallLeavesOnlyTheFeedOpening) {
   for (const TriangleMesh& m : sc.model.meshes)
     if (m.name == "entrance") wall = &m;
   ASSERT_NE(wall, nullptr);
-  for (const Vec3& v : wall->vertices) EXPECT_DOUBLE_EQ(v.y, -0.01);
+  for (const Vec3& v : wall->vertices) EXPECT_DOUBLE_EQ(v.y, harvest::ThreshingParameters::kEntranceWallY);
   // Covered: a point in the wall's plane inside one of its triangles (x, z barycentric test).
   auto covered = [&](double x, double z) {
     for (const auto& t : wall->triangles) {
@@ -313,9 +313,8 @@ TEST(HarvestThreshing, EntranceWallLeavesOnlyTheFeedOpening) {
     const Vec3 &a = wall->vertices[t[0]], &b = wall->vertices[t[1]], &c = wall->vertices[t[2]];
     area += 0.5 * std::fabs((b.x - a.x) * (c.z - a.z) - (c.x - a.x) * (b.z - a.z));
   }
-  const double floor = -(p.concave_radius + p.concave_rib_thickness + 0.005) - p.box_depth;
-  const double section = 2.0 * p.housing_half_width * (p.housing_top - floor);
-  const double opening = p.entrance_width * (p.entrance_height + 0.01);  // from 10 mm under the belt
+  const double section = 2.0 * p.housing_half_width * (p.housing_top - p.housing_floor());
+  const double opening = p.entrance_width * (p.entrance_height + harvest::ThreshingParameters::kEntranceBelowBelt);
   EXPECT_NEAR(area, section - opening, 1e-12);
   EXPECT_FALSE(covered(0.0, p.belt_height + 0.5 * p.feed_layer));        // the feed passes
   EXPECT_FALSE(covered(0.5 * p.belt_width - 0.005, p.belt_height + 1e-3));  // at the feed box's edge too

@@ -184,8 +184,7 @@ ThreshingParameters read_threshing_parameters(const toml::table& table, const st
 
 std::string threshing_scenario_toml(const ThreshingParameters& p, const fs::path& base_dir) {
   const double L = p.drum_length;
-  const double box_top = -(p.concave_radius + p.concave_rib_thickness + 0.005);  // m, under the grate
-  const double floor = box_top - p.box_depth;
+  const double box_top = p.box_top(), floor = p.housing_floor();  // m
   const double y_lo = -p.belt_length - 0.05, y_hi = L + p.exit_length;
   const double hw = p.housing_half_width;
   std::string t;
@@ -250,7 +249,7 @@ poisson_ratio = 0.45
     // the belt: 8 vertices, the outer rectangle then the opening, 8 triangles round the frame.
     // 10 mm in front of the drum's end: no rod passes it, and a sphere cannot be pinched there.
     const double y_wall = ThreshingParameters::kEntranceWallY;  // m
-    const double ox = 0.5 * p.entrance_width, z0 = p.belt_height - 0.01, z1 = p.belt_height + p.entrance_height;
+    const double ox = 0.5 * p.entrance_width, z0 = p.belt_height - ThreshingParameters::kEntranceBelowBelt, z1 = p.belt_height + p.entrance_height;
     t += fmt::format("\n[[mesh]]\nname = \"entrance\"\nmaterial = \"steel\"\n"
                      "vertices = [[{0}, {2}, {3}], [{1}, {2}, {3}], [{1}, {2}, {4}], [{0}, {2}, {4}], "
                      "[{5}, {2}, {7}], [{6}, {2}, {7}], [{6}, {2}, {8}], [{5}, {2}, {8}]]\n"

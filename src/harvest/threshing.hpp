@@ -66,6 +66,7 @@ struct ThreshingParameters {
   // where the belt carries the plants in. Without it the rods throw freed grain back out over
   // the belt (3 % of the grain at 1110 rpm, docs/harvest-threshing.md).
   static constexpr double kEntranceWallY = -0.01;  // m: 10 mm clear of the first rods (they reach y = 0.3 mm)
+  static constexpr double kEntranceBelowBelt = 0.01;  // m: the opening starts this far under the belt's surface
   bool entrance_wall = true;
   double entrance_width = 0.14;     // m, x: the opening, centred on the belt (>= belt_width)
   double entrance_height = 0.08;    // m, z: the opening above the belt's surface (> feed_layer)
@@ -75,6 +76,9 @@ struct ThreshingParameters {
   double exit_length = 0.15;        // m, beyond the drum's exit end
   double housing_half_width = 0.25; // m, x
   double housing_top = 0.25;        // m, z
+  // z of the boxes' tops (5 mm under the concave's ribs) and of the housing's floor, m.
+  double box_top() const { return -(concave_radius + concave_rib_thickness + 0.005); }
+  double housing_floor() const { return box_top() - box_depth; }
   // Replacement STL files (m), empty: the generated part.
   std::string drum_file, concave_file, cover_file, belt_file, housing_file;
 };
